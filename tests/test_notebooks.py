@@ -18,3 +18,10 @@ def test_notebook_executes(path):
     errors = [o for c in notebook.cells if c.cell_type == "code" for o in c.get("outputs", [])
               if o.get("output_type") == "error"]
     assert not errors
+    # A report notebook that draws must show its figures when executed (a backend switch inside the
+    # plotting functions once replaced the kernel's inline backend and every figure vanished).
+    draws = any("plot_" in c.source or "plt." in c.source for c in notebook.cells if c.cell_type == "code")
+    images = [o for c in notebook.cells if c.cell_type == "code" for o in c.get("outputs", [])
+              if "image/png" in o.get("data", {})]
+    if draws:
+        assert images, f"{path.name} draws figures but shows none when executed"

@@ -51,10 +51,25 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _use_file_backend() -> None:
+    """Draw figures for files only (Agg), unless the caller already chose a backend explicitly.
+
+    The command line never opens windows; the library's plotting functions leave the backend alone
+    so that a notebook keeps its inline backend.
+    """
+    import os
+
+    if "MPLBACKEND" not in os.environ:
+        import matplotlib
+
+        matplotlib.use("Agg")
+
+
 def main(argv=None) -> int:
     """Run the command line; return the exit status (0 ok, 2 bad input, 130 interrupted)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    _use_file_backend()
     try:
         return int(args.handler(args) or 0)
     except TunnelidError as error:

@@ -26,9 +26,8 @@ def plot_flutter_derivatives(frame, *, theory: bool = True, title: str | None = 
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
+    # No backend switch here: it would replace a notebook's inline backend (no figures shown).
+    # The command line chooses Agg itself (cli.main).
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(3, 6, figsize=(17, 8.5), sharex=True, constrained_layout=True)

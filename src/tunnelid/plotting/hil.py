@@ -10,9 +10,8 @@ _UNITS = {"surge": "m", "sway": "m", "heave": "m", "roll": "deg", "pitch": "deg"
 
 
 def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
+    # No backend switch here: it would replace a notebook's inline backend (no figures shown).
+    # The command line chooses Agg itself (cli.main).
     import matplotlib.pyplot as plt
 
     return plt
