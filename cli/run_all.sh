@@ -11,4 +11,6 @@ tunnelid fit viv sample_data/viv_twin_box -o results/viv
 tunnelid fit radiation sample_data/platforms/IEA-15-240-RWT-UMaineSemi.1 -o results/radiation
 tunnelid simulate floater sample_data/platforms/oc3_spar.toml -o results/floater
 tunnelid check hil sample_data/hil_semi --prediction sample_data/hil_semi/prediction.outb -o results/hil
+tunnelid export derivatives results/flutter/flutter_derivatives.csv -o results/grid --grid 2:16:0.5
+tunnelid report results/flutter results/static results/stability results/admittance results/viv results/radiation results/floater results/hil -o results/report
 echo "all outputs in results/"

@@ -31,6 +31,15 @@ one changes sign (H2, H3, A1, A4 — the heave/rotation coupling terms — and, 
 P5, P6); the direct terms (H1, H4, A2, A3, P1, P4) and the rotation/sway couplings (A5, A6, P2, P3)
 are unchanged.
 
+**Scanlan–Tomko** (Scanlan & Tomko 1971 [7]_, the first published definition, still read by
+several codes) has the same axes, signs and K = B omega / U but writes the loads on rho U^2 B
+(rho U^2 B^2 for the moment) instead of (1/2) rho U^2 B::
+
+    L_S = rho U^2 B [ K H1 hd/U + K H2 B ad/U + K^2 H3 a + ... ]
+
+so each of its values is half of Scanlan's (Simiu & Scanlan 1996): H_Scanlan = 2 H_Tomko.
+``"scanlan_tomko"`` converts to and from it.
+
 References
 ----------
 .. [1] Simiu E., Scanlan R.H. (1996) Wind Effects on Structures, 3rd ed., Wiley, §12.
@@ -47,6 +56,8 @@ References
 .. [6] Øiseth O., Rönnquist A., Sigbjörnsson R. (2010) Simplified prediction of wind-induced
    response and stability limit of slender long-span suspension bridges, based on modified
    quasi-steady theory. J. Wind Eng. Ind. Aerodyn. 98, 730-741. doi:10.1016/j.jweia.2010.06.009
+.. [7] Scanlan R.H., Tomko J.J. (1971) Airfoil and bridge deck flutter derivatives. Journal of the
+   Engineering Mechanics Division (ASCE) 97(EM6), 1717-1737.
 """
 
 from __future__ import annotations
@@ -72,7 +83,7 @@ __all__ = [
 DERIVATIVES = tuple(f"{letter}{i}" for letter in "HAP" for i in range(1, 7))
 
 #: The notations this module converts between.
-NOTATIONS = ("scanlan", "polimi", "polimi_k2", "ntnu")
+NOTATIONS = ("scanlan", "polimi", "polimi_k2", "ntnu", "scanlan_tomko")
 
 #: Derivatives multiplying a velocity (K H in the load): H1, H2, H5, A1, A2, A5, P1, P2, P5.
 VELOCITY_TERMS = ("H1", "H2", "H5", "A1", "A2", "A5", "P1", "P2", "P5")
@@ -145,6 +156,8 @@ def _factor(name: str, notation: str, K):
         return np.ones_like(K)
     if notation == "ntnu":
         return _sign_ntnu(name) * np.ones_like(K)
+    if notation == "scanlan_tomko":
+        return 2.0 * np.ones_like(K)                   # rho U^2 B instead of (1/2) rho U^2 B
     sign = _sign_polimi(name)
     if name in VELOCITY_TERMS:
         return sign / K
@@ -171,7 +184,7 @@ def to_scanlan(name: str, value, *, reduced_velocity, notation: str):
         The derivative in ``notation``. [-]
     reduced_velocity : array_like
         V* = U/(fB) of each value. [-]
-    notation : {"scanlan", "polimi", "polimi_k2", "ntnu"}
+    notation : {"scanlan", "polimi", "polimi_k2", "ntnu", "scanlan_tomko"}
 
     Returns
     -------
@@ -233,7 +246,7 @@ def convert_table(frame: pd.DataFrame, to: str = "polimi") -> pd.DataFrame:
         Tidy table (spec "Flutter derivatives"): at least ``reduced_velocity, derivative, value``;
         ``std_error`` is converted with the same factor when present; every other column is kept.
         If the frame has a ``notation`` column, every row must be ``"scanlan"``.
-    to : {"scanlan", "polimi", "polimi_k2", "ntnu"}
+    to : {"scanlan", "polimi", "polimi_k2", "ntnu", "scanlan_tomko"}
         Target notation.
 
     Returns

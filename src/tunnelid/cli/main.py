@@ -16,6 +16,7 @@ _GROUP_HELP = {
     "fit": "identify coefficients from a campaign or a data file",
     "check": "check recordings against predictions",
     "simulate": "run numerical models",
+    "export": "write tables in the forms other tools read",
 }
 
 
