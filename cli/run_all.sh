@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
-# Every pipeline of tunnelid on the bundled samples, as the README lists them. Outputs in results/.
+# Every pipeline of tunnelid on the bundled samples, as the README lists them. Outputs in results/
+# (--overwrite: a rerun replaces the previous outputs whole).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-tunnelid fit flutter sample_data/flat_plate_forced -o results/flutter --notation polimi
-tunnelid fit static sample_data/static_deck -o results/static
-tunnelid flutter results/flutter/flutter_derivatives.csv --structure sample_data/structures/iabse_storebaelt.toml -o results/stability
-tunnelid flutter --model quasi-steady --static results/static --structure sample_data/structures/iabse_storebaelt.toml -o results/stability_qs
-tunnelid fit admittance sample_data/gust_flat_plate -o results/admittance --resolution 0.5
-tunnelid fit viv sample_data/viv_twin_box -o results/viv
-tunnelid fit radiation sample_data/platforms/IEA-15-240-RWT-UMaineSemi.1 -o results/radiation
-tunnelid simulate floater sample_data/platforms/oc3_spar.toml -o results/floater
-tunnelid check hil sample_data/hil_semi --prediction sample_data/hil_semi/prediction.outb -o results/hil
+tunnelid fit flutter sample_data/flat_plate_forced -o results/flutter --notation polimi --overwrite
+tunnelid fit static sample_data/static_deck -o results/static --overwrite
+tunnelid flutter results/flutter/flutter_derivatives.csv --structure sample_data/structures/iabse_storebaelt.toml -o results/stability --overwrite
+tunnelid flutter --model quasi-steady --static results/static --structure sample_data/structures/iabse_storebaelt.toml -o results/stability_qs --overwrite
+tunnelid fit admittance sample_data/gust_flat_plate -o results/admittance --resolution 0.5 --overwrite
+tunnelid fit viv sample_data/viv_twin_box -o results/viv --overwrite
+tunnelid fit radiation sample_data/platforms/IEA-15-240-RWT-UMaineSemi.1 -o results/radiation --overwrite
+tunnelid simulate floater sample_data/platforms/oc3_spar.toml -o results/floater --overwrite
+tunnelid check hil sample_data/hil_semi --prediction sample_data/hil_semi/prediction.outb -o results/hil --overwrite
 echo "all outputs in results/"

@@ -23,7 +23,16 @@ _spec.loader.exec_module(make_golden)
 #: case -> file -> {golden column name: current column name}
 RENAMED: dict = {}
 #: case -> file -> current columns added since the golden run (not in the golden file)
-ADDED: dict = {}
+ADDED: dict = {
+    "flutter": {"flutter_derivatives.csv": ["amplitude_unit"], "flutter_derivatives_polimi.csv": ["amplitude_unit"]},
+    "viv": {"decay_damping.csv": ["amplitude_unit", "amplitude_nondim_unit"],
+            "viv_response.csv": ["amplitude_unit", "amplitude_nondim_unit"],
+            "viv_lockin.csv": ["peak_amplitude_unit", "peak_amplitude_nondim_unit"]},
+    "floater": {"rao.csv": ["amplitude_unit", "amplitude_panel_unit"]},
+    "hil": {"hil_metrics.csv": ["mean_measured_unit", "mean_predicted_unit", "std_measured_unit",
+                                "std_predicted_unit"],
+            "hil_states.csv": ["position_unit", "velocity_unit", "acceleration_unit"]},
+}
 
 
 def _cases():

@@ -18,6 +18,7 @@ __all__ = [
     "DataError",
     "OptionError",
     "IdentificationError",
+    "OutputError",
     "PlausibilityWarning",
     "where",
 ]
@@ -101,3 +102,8 @@ class IdentificationError(TunnelidError, RuntimeError):
 
 class PlausibilityWarning(UserWarning):
     """Legal but suspicious data (e.g. an angle that does not look like radians)."""
+
+
+class OutputError(TunnelidError, ValueError):
+    """The output folder cannot be used (a file, not writable, a foreign folder, exists without
+    ``--overwrite``); the message names the path."""

@@ -167,7 +167,7 @@ def test_cli_fit_static(campaign, tmp_path, capsys):
     meta = json.loads((out / "metadata.json").read_text())
     assert any(i["path"] == "runs.csv" for i in meta["inputs"])
     assert main(["fit", "static", str(campaign), "-o", str(tmp_path / "bad"), "--bin-width", "-1"]) == 2
-    assert "bin_width_deg must be positive" in capsys.readouterr().err
+    assert "--bin-width must be positive" in capsys.readouterr().err      # the flag, not the field
     assert not (tmp_path / "bad").exists()
 
 

@@ -111,6 +111,17 @@ def test_cli_writes_the_contract_tables(emulated, tmp_path):
     assert (out / "metadata.json").is_file() and (out / "quality.csv").is_file()
 
 
+def test_failing_dofs_exit_1_with_the_tables_written(emulated, tmp_path):
+    _, campaign, prediction_path, _, _ = emulated
+    out = tmp_path / "strict"
+    # an NRMSE limit no real record meets: the check runs, writes its tables, and says it failed
+    code = main(["check", "hil", str(campaign), "--prediction", str(prediction_path), "-o", str(out),
+                 "--max-nrmse", "1e-9", "--no-figure", "-q"])
+    assert code == 1
+    table = pd.read_csv(out / "hil_metrics.csv")
+    assert len(table) == 12 and not table["passed"].any()
+
+
 def test_bad_inputs_are_clear_errors(emulated, tmp_path, capsys):
     _, campaign, prediction_path, _, _ = emulated
     # non-overlapping spans

@@ -172,7 +172,7 @@ def test_bad_options_are_errors(small_forced_campaign, tmp_path, capsys):
     assert "unknown notation" in capsys.readouterr().err
     status = main(["fit", "flutter", str(small_forced_campaign), "-o", str(tmp_path / "o"), "--settle-tolerance", "3"])
     assert status == 2
-    assert "settle_tolerance" in capsys.readouterr().err
+    assert "--settle-tolerance must" in capsys.readouterr().err   # the flag, not the field name
     assert not (tmp_path / "o").exists()
 
 

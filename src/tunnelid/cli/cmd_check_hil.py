@@ -1,21 +1,27 @@
-"""``tunnelid check hil CAMPAIGN --prediction FILE -o OUT``: HIL runs against a numerical prediction."""
+"""``tunnelid check hil CAMPAIGN --prediction FILE -o OUT``: HIL runs against a numerical prediction.
+
+Exits 1 when the check ran but not every dof of every run passed (the tables are written).
+"""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
+from tunnelid.cli._write import add_output_arguments, check_target, finish, progress_for
 from tunnelid.errors import OptionError
+from tunnelid.pipelines.contract import build_options, option_default
 
 GROUP = "check"
 NAME = "hil"
 HELP = "HIL runs against a numerical prediction (OpenFAST .out/.outb or CSV), with Kalman state estimates"
 
-_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+FLAGS = {"dofs": "--dofs", "time_offset": "--time-offset", "prediction_map": "--prediction-map",
+         "nrmse": "--max-nrmse", "correlation": "--min-correlation", "delay_s": "--max-delay",
+         "tracking": "--max-tracking"}
 
 
-def _limit(text: str, name: str):
-    if text.strip().lower() in ("none", "off", ""):
+def _limit(text, name: str):
+    if text is None or str(text).strip().lower() in ("none", "off", ""):
         return None
     try:
         return float(text)
@@ -23,63 +29,55 @@ def _limit(text: str, name: str):
         raise OptionError(f"--{name} must be a number or 'none', got {text!r}") from None
 
 
+def _text(value) -> str:
+    return "none" if value is None else f"{value:g}"
+
+
 def register(parser) -> None:
+    from tunnelid.hil.metrics import HilTolerances as T
+    from tunnelid.pipelines.hil import HilOptions as O
+
     parser.add_argument("campaign", type=Path, help="campaign folder with hil runs and [scaling] length_scale")
     parser.add_argument("--prediction", type=Path, required=True,
                         help="full-scale prediction: OpenFAST .out/.outb, floater motions.csv, or CSV with --prediction-map")
-    parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
-    parser.add_argument("--prediction-map", default=None,
+    parser.add_argument("--prediction-map", default=option_default(O, "prediction_map"),
                         help="signal=column:unit pairs, comma-separated (e.g. time=t:s,surge=x:m,pitch=theta:deg)")
-    parser.add_argument("--time-offset", type=float, default=0.0,
-                        help="full-scale prediction time at the run's time zero [s] (default 0)")
-    parser.add_argument("--dofs", default=",".join(_DOFS), help="dofs to check (default all six)")
-    parser.add_argument("--max-nrmse", default="0.3", help="largest NRMSE that passes (default 0.3; 'none': unchecked)")
-    parser.add_argument("--min-correlation", default="0.9", help="smallest correlation that passes (default 0.9)")
-    parser.add_argument("--max-delay", default="none", help="largest actuator delay, model scale [s] (default unchecked)")
-    parser.add_argument("--max-tracking", default="0.2",
-                        help="largest tracking RMS over the measured std (default 0.2)")
-    parser.add_argument("--format", choices=("csv", "parquet"), default="csv", help="table format (default csv)")
-    parser.add_argument("--no-figure", action="store_true", help="do not draw the figures")
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
+    parser.add_argument("--time-offset", type=float, default=option_default(O, "time_offset"),
+                        help="full-scale prediction time at the run's time zero [s] (default %(default)s)")
+    parser.add_argument("--dofs", default=",".join(option_default(O, "dofs")), help="dofs to check (default all six)")
+    parser.add_argument("--max-nrmse", default=_text(option_default(T, "nrmse")),
+                        help="largest NRMSE that passes (default %(default)s; 'none': unchecked)")
+    parser.add_argument("--min-correlation", default=_text(option_default(T, "correlation")),
+                        help="smallest correlation that passes (default %(default)s)")
+    parser.add_argument("--max-delay", default=_text(option_default(T, "delay_s")),
+                        help="largest actuator delay, model scale [s] (default %(default)s: unchecked)")
+    parser.add_argument("--max-tracking", default=_text(option_default(T, "tracking")),
+                        help="largest tracking RMS over the measured std (default %(default)s)")
+    add_output_arguments(parser)
     parser.set_defaults(handler=handle)
+
+
+def figure_makers(result) -> dict:
+    """hil_timeseries_<run>.png and hil_spectra_<run>.png of every run, drawn on demand."""
+    from tunnelid.plotting.hil import plot_hil_spectra, plot_hil_timeseries
+
+    makers = {}
+    for r in result.runs:
+        makers[f"hil_timeseries_{r.run_id}.png"] = lambda r=r: plot_hil_timeseries(r)
+        makers[f"hil_spectra_{r.run_id}.png"] = lambda r=r: plot_hil_spectra(r)
+    return makers
 
 
 def handle(args) -> int:
     from tunnelid.hil.metrics import HilTolerances
     from tunnelid.pipelines import hil
-    from tunnelid.tables import staged_output
 
-    tolerances = HilTolerances(nrmse=_limit(args.max_nrmse, "max-nrmse"),
+    check_target(args, inputs=[args.campaign, args.prediction])
+    tolerances = build_options(HilTolerances, FLAGS, nrmse=_limit(args.max_nrmse, "max-nrmse"),
                                correlation=_limit(args.min_correlation, "min-correlation"),
                                delay_s=_limit(args.max_delay, "max-delay"),
                                tracking=_limit(args.max_tracking, "max-tracking"))
-    options = hil.HilOptions(dofs=tuple(d.strip() for d in args.dofs.split(",") if d.strip()),
-                             time_offset=args.time_offset, tolerances=tolerances,
-                             prediction_map=args.prediction_map)
-    progress = None
-    if not args.quiet and sys.stderr.isatty():
-        from tqdm import tqdm
-
-        progress = lambda runs: tqdm(runs, desc="hil runs", unit="run", file=sys.stderr)  # noqa: E731
-    result = hil.run(args.campaign, args.prediction, options, progress=progress)
-    figures = {}
-    if not args.no_figure:
-        from tunnelid.plotting.hil import plot_hil_spectra, plot_hil_timeseries
-
-        for r in result.runs:
-            figures[f"hil_timeseries_{r.run_id}.png"] = plot_hil_timeseries(r)
-            figures[f"hil_spectra_{r.run_id}.png"] = plot_hil_spectra(r)
-    suffix = ".csv" if args.format == "csv" else ".parquet"
-    table = result.to_frame()
-    with staged_output(args.output) as out:
-        out.write_table("hil_metrics" + suffix, table)
-        out.write_table("hil_states" + suffix, result.states_frame())
-        out.write_table("quality" + suffix, result.quality_frame())
-        out.write_json("metadata.json", result.provenance.to_dict())
-        for name, figure in figures.items():
-            out.save_figure(name, figure)
-    if not args.quiet:
-        passed = int(table["passed"].sum())
-        print(f"{len(result.runs)} hil runs, {passed}/{len(table)} dofs passed (full scale, Froude "
-              f"lambda = {result.length_scale:g}) -> {args.output}")
-    return 0
+    options = build_options(hil.HilOptions, FLAGS, dofs=tuple(d.strip() for d in args.dofs.split(",") if d.strip()),
+                            time_offset=args.time_offset, tolerances=tolerances, prediction_map=args.prediction_map)
+    result = hil.run(args.campaign, args.prediction, options, progress=progress_for(args, "hil runs"))
+    return finish(result, args, figures=lambda: figure_makers(result))

@@ -6,24 +6,37 @@ from pathlib import Path
 
 import numpy as np
 
+from tunnelid.cli._write import add_output_arguments, check_target, finish
 from tunnelid.errors import OptionError
+from tunnelid.pipelines.contract import build_options, option_default
 
 GROUP = None
 NAME = "flutter"
 HELP = "flutter stability of a sectional model (p-k): damping and frequency against wind speed"
 
 
+FLAGS = {"wind_speeds": "--speeds", "model": "--model", "interpolation": "--interpolation",
+         "zero_missing": "--zero-missing", "mean_angle_deg": "--mean-angle", "lift_slope": "--lift-slope",
+         "moment_slope": "--moment-slope", "drag": "--drag", "lift": "--lift", "moment": "--moment",
+         "drag_slope": "--drag-slope", "pitch_rate": "--pitch-rate", "pk_frequency": "--pk-frequency"}
+
+
+def _speeds_text(speeds) -> str:
+    return f"{speeds[0]:g}:{speeds[-1]:g}:{len(speeds)}"
+
+
 def register(parser) -> None:
+    from tunnelid.pipelines.stability import StabilityOptions as O
+
     parser.add_argument("derivatives", type=Path, nargs="?",
                         help="tidy flutter-derivative table (Scanlan; reduced_velocity, derivative, value); "
                              "not with --model theodorsen or quasi-steady")
     parser.add_argument("--structure", type=Path, required=True, help="STRUCTURE.toml of the section")
-    parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     parser.add_argument("--model", choices=("table", "theodorsen", "quasi-steady"), default=None,
                         help="derivative source (default: table if DERIVATIVES is given, else an error)")
-    parser.add_argument("--speeds", default="5:150:200",
-                        help="wind speed sweep START:STOP:COUNT in m/s (default 5:150:200)")
-    parser.add_argument("--interpolation", choices=("pchip", "linear"), default="pchip",
+    parser.add_argument("--speeds", default=_speeds_text(option_default(O, "wind_speeds")),
+                        help="wind speed sweep START:STOP:COUNT in m/s (default %(default)s)")
+    parser.add_argument("--interpolation", choices=("pchip", "linear"), default=option_default(O, "interpolation"),
                         help="interpolation of K·H / K²·H between table points (default pchip)")
     parser.add_argument("--mean-angle", type=float, default=None,
                         help="mean angle [deg]: rows of a table with several, or the angle of --static")
@@ -36,16 +49,16 @@ def register(parser) -> None:
                         help="K_L = dC_L/dalpha [1/rad]: quasi-steady (required) or scaled Theodorsen")
     parser.add_argument("--moment-slope", type=float, default=None,
                         help="K_M = dC_M/dalpha [1/rad]: quasi-steady (required) or scaled Theodorsen")
-    parser.add_argument("--drag", type=float, default=0.0, help="quasi-steady C_D (default 0)")
-    parser.add_argument("--lift", type=float, default=0.0, help="quasi-steady C_L (default 0)")
-    parser.add_argument("--moment", type=float, default=0.0, help="quasi-steady C_M (default 0)")
-    parser.add_argument("--drag-slope", type=float, default=0.0, help="quasi-steady dC_D/dalpha [1/rad] (default 0)")
-    parser.add_argument("--pitch-rate", choices=("none", "three_quarter_chord", "thin_aerofoil"), default="none",
+    parser.add_argument("--drag", type=float, default=option_default(O, "drag"), help="quasi-steady C_D (default %(default)s)")
+    parser.add_argument("--lift", type=float, default=option_default(O, "lift"), help="quasi-steady C_L (default %(default)s)")
+    parser.add_argument("--moment", type=float, default=option_default(O, "moment"), help="quasi-steady C_M (default %(default)s)")
+    parser.add_argument("--drag-slope", type=float, default=option_default(O, "drag_slope"), help="quasi-steady dC_D/dalpha [1/rad] (default %(default)s)")
+    parser.add_argument("--pitch-rate", choices=("none", "three_quarter_chord", "thin_aerofoil"),
+                        default=option_default(O, "pitch_rate"),
                         help="quasi-steady pitch-rate terms (default none: H2 = A2 = 0)")
-    parser.add_argument("--pk-frequency", choices=("modulus", "imaginary"), default="modulus",
+    parser.add_argument("--pk-frequency", choices=("modulus", "imaginary"), default=option_default(O, "pk_frequency"),
                         help="frequency at which p-k evaluates the derivatives (default |lambda|)")
-    parser.add_argument("--no-figure", action="store_true", help="do not draw stability.png")
-    parser.add_argument("-q", "--quiet", action="store_true", help="no summary")
+    add_output_arguments(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -62,38 +75,25 @@ def _speeds(text: str) -> tuple:
     return tuple(np.linspace(start, stop, count))
 
 
+def figure_makers(outcome) -> dict:
+    """stability.png, drawn on demand."""
+    from tunnelid.plotting.stability import plot_stability
+
+    return {"stability.png": lambda: plot_stability(outcome.result, title=outcome.title or "flutter stability (p-k)")}
+
+
 def handle(args) -> int:
     from tunnelid.pipelines import stability
-    from tunnelid.tables import staged_output
 
+    check_target(args, inputs=[p for p in (args.derivatives, args.structure, args.static) if p is not None])
     model = args.model or ("table" if args.derivatives is not None else None)
     if model is None:
         raise OptionError("give a derivative table (DERIVATIVES.csv) or --model theodorsen|quasi-steady")
-    options = stability.StabilityOptions(
+    options = build_options(
+        stability.StabilityOptions, FLAGS,
         wind_speeds=_speeds(args.speeds), model=model, interpolation=args.interpolation,
         zero_missing=args.zero_missing, mean_angle_deg=args.mean_angle, lift_slope=args.lift_slope,
         moment_slope=args.moment_slope, drag=args.drag, lift=args.lift, moment=args.moment,
         drag_slope=args.drag_slope, pitch_rate=args.pitch_rate, pk_frequency=args.pk_frequency)
     outcome = stability.run(args.structure, args.derivatives, options, static_path=args.static)
-    figure = None
-    if not args.no_figure:
-        from tunnelid.plotting.stability import plot_stability
-
-        figure = plot_stability(outcome.result, title=outcome.title or "flutter stability (p-k)")
-    document = stability.flutter_document(outcome)
-    with staged_output(args.output) as out:
-        out.write_table("stability.csv", stability.stability_frame(outcome.result))
-        out.write_json("flutter.json", document)
-        out.write_json("metadata.json", outcome.provenance.to_dict())
-        if figure is not None:
-            out.save_figure("stability.png", figure)
-    if not args.quiet:
-        r = outcome.result
-        if r.flutter_speed_m_s is None:
-            print(f"stable from {r.wind_speed[0]:.4g} to {r.wind_speed[-1]:.4g} m/s -> {args.output}")
-        else:
-            print(f"flutter at {r.flutter_speed_m_s:.2f} m/s, {r.flutter_frequency_hz:.4f} Hz "
-                  f"({r.critical_mode} branch) -> {args.output}")
-        for note in outcome.notes:
-            print(f"note: {note}")
-    return 0
+    return finish(outcome, args, figures=lambda: figure_makers(outcome))

@@ -52,9 +52,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Run the command line; return the exit status (0 ok, 2 bad input, 130 interrupted)."""
+    """Run the command line; return the exit status.
+
+    0: done; 1: ran, but its checks failed (e.g. ``check hil`` with a failing dof); 2: bad input,
+    option or output folder (nothing written); 130: interrupted (nothing written).
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = ["tunnelid", *(sys.argv[1:] if argv is None else argv)]
     try:
         return int(args.handler(args) or 0)
     except TunnelidError as error:

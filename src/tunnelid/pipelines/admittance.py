@@ -39,6 +39,7 @@ from tunnelid.io.provenance import describe_inputs
 from tunnelid.pipelines import static as static_pipeline
 from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
+from tunnelid.pipelines.contract import ResultContract, merge_options
 from tunnelid.records.quality import QualityFinding, QualityReport
 from tunnelid.signal.frequency import is_uniform, refine_frequency
 from tunnelid.signal.harmonic import fit_harmonics
@@ -180,7 +181,7 @@ class AdmittanceEntry:
 
 
 @dataclass(frozen=True)
-class AdmittanceResult(QualityReport):
+class AdmittanceResult(QualityReport, ResultContract):
     """Result of :func:`run`.
 
     ``quasi_steady`` is the chi_qs input of the first gust run (of every run when they share one
@@ -196,6 +197,28 @@ class AdmittanceResult(QualityReport):
     confidence_level: float = 0.95
     quasi_steady_by_run: dict = field(default_factory=dict)
     quasi_steady_source: str = TABLE_SOURCE
+
+    def tables(self) -> dict:
+        """The tables ``tunnelid fit admittance`` writes, by file stem.
+
+        Returns
+        -------
+        dict of str to DataFrame
+            admittance, quality.
+        """
+        return {"admittance": self.to_frame(), "quality": self.quality_frame()}
+
+    def summary(self) -> list:
+        """The command line's summary.
+
+        Returns
+        -------
+        list of str
+            Estimates, rows, quality warnings, the source of chi_qs.
+        """
+        warnings = int((self.quality_frame()["severity"] == "warning").sum())
+        return [f"{len(self.entries)} admittance estimates ({len(self.to_frame())} rows), {warnings} quality "
+                f"warnings; chi_qs from {self.quasi_steady_source}"]
 
     def to_frame(self) -> pd.DataFrame:
         """``admittance.csv``: the spec's columns, then the documented extensions and runs.csv extras.
@@ -620,7 +643,7 @@ def _equal_normalized(tone: _Tone, chord, qs, findings):
                            extra=dict(info.extra))
 
 
-def run(campaign, options: AdmittanceOptions = AdmittanceOptions(), *, progress=None) -> AdmittanceResult:
+def run(campaign, options: AdmittanceOptions = AdmittanceOptions(), *, progress=None, **overrides) -> AdmittanceResult:
     """Identify the six admittances of every gust run of a campaign.
 
     Parameters
@@ -629,6 +652,8 @@ def run(campaign, options: AdmittanceOptions = AdmittanceOptions(), *, progress=
     options : AdmittanceOptions
     progress : callable, optional
         Wraps the iterable of gust runs (e.g. ``tqdm.tqdm``).
+    **overrides
+        Options by keyword, replacing those of ``options`` (e.g. ``run(path, target=0.98)``).
 
     Returns
     -------
@@ -640,6 +665,7 @@ def run(campaign, options: AdmittanceOptions = AdmittanceOptions(), *, progress=
     CampaignError, ChannelError, DataError
         Naming the file, run, column or line at fault.
     """
+    options = merge_options(options, overrides)
     if not isinstance(options, AdmittanceOptions):
         raise OptionError("options must be an AdmittanceOptions")
     if not isinstance(campaign, Campaign):

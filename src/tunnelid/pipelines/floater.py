@@ -26,6 +26,7 @@ from tunnelid.io.platform import DOF_NAMES, PlatformSpec, SeaSpec, read_platform
 from tunnelid.io.provenance import describe_inputs
 from tunnelid.io.wamit import read_wamit_1, read_wamit_3, read_wamit_12, read_wamit_hst
 from tunnelid.records.provenance import Provenance
+from tunnelid.pipelines.contract import ResultContract, add_unit_columns, merge_options, per_dof
 
 __all__ = ["FloaterOptions", "PlatformModel", "FloaterPrediction", "load_platform_model", "run",
            "MOTION_COLUMNS", "RAO_COLUMNS"]
@@ -70,7 +71,7 @@ class PlatformModel:
 
 
 @dataclass(frozen=True)
-class FloaterPrediction:
+class FloaterPrediction(ResultContract):
     """Result of :func:`run`.
 
     Attributes
@@ -94,6 +95,31 @@ class FloaterPrediction:
     modes: pd.DataFrame
     platform: PlatformModel
     provenance: Provenance
+
+    def tables(self) -> dict:
+        """The tables ``tunnelid simulate floater`` writes, by file stem.
+
+        Returns
+        -------
+        dict of str to DataFrame
+            motions, rao, modes.
+        """
+        return {"motions": self.motions, "rao": self.rao, "modes": self.modes}
+
+    def summary(self) -> list:
+        """The command line's summary: simulated time, radiation source, motion statistics.
+
+        Returns
+        -------
+        list of str
+            Lines.
+        """
+        m = self.motions
+        lines = [f"{self.platform.spec.title or 'platform'}: {m['time_s'].iloc[-1]:.0f} s simulated, "
+                 f"radiation {self.platform.radiation_source}"]
+        for dof in ("surge", "heave", "pitch"):
+            lines.append(f"  {dof:6s} mean {m[dof].mean(): .4g}  std {m[dof].std(): .4g}")
+        return lines
 
 
 def _radiation(spec: PlatformSpec, rad, options: FloaterOptions):
@@ -220,7 +246,9 @@ def _rao_table(platform: PlatformModel, heading: float) -> pd.DataFrame:
         "amplitude_panel": np.abs(panel).ravel(),
         "phase_panel_deg": np.degrees(np.angle(panel)).ravel(),
     }
-    return pd.DataFrame(rows, columns=list(RAO_COLUMNS))
+    # per unit wave amplitude: m/m for translations, rad/m for rotations
+    return add_unit_columns(pd.DataFrame(rows, columns=list(RAO_COLUMNS)),
+                            {"amplitude": per_dof(suffix="/m"), "amplitude_panel": per_dof(suffix="/m")})
 
 
 def _modes_table(platform: PlatformModel) -> pd.DataFrame:
@@ -238,7 +266,7 @@ def _modes_table(platform: PlatformModel) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["dof", "period_s", "damping_ratio", "period_panel_s"])
 
 
-def run(platform, options: FloaterOptions = FloaterOptions(), *, sea: SeaSpec | None = None) -> FloaterPrediction:
+def run(platform, options: FloaterOptions = FloaterOptions(), *, sea: SeaSpec | None = None, **overrides) -> FloaterPrediction:
     """Simulate the platform file's sea state; also give the RAO and natural modes.
 
     Parameters
@@ -247,11 +275,14 @@ def run(platform, options: FloaterOptions = FloaterOptions(), *, sea: SeaSpec | 
     options : FloaterOptions
     sea : SeaSpec, optional
         Replaces the file's ``[sea]`` (e.g. a shorter duration in a notebook).
+    **overrides
+        Options by keyword, replacing those of ``options`` (e.g. ``run(path, target=0.98)``).
 
     Returns
     -------
     FloaterPrediction
     """
+    options = merge_options(options, overrides)
     if options.method not in ("auto", "exact", "etd", "rk4"):
         raise OptionError(f"method must be 'auto', 'exact', 'etd' or 'rk4'; got {options.method!r}")
     pm = platform if isinstance(platform, PlatformModel) else load_platform_model(platform, options)

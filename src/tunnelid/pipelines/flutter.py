@@ -22,6 +22,7 @@ from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.provenance import describe_inputs_in_background
 from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
+from tunnelid.pipelines.contract import ResultContract, add_unit_columns, merge_options, per_dof
 from tunnelid.records.quality import QualityFinding, QualityReport
 from tunnelid.signal.harmonic import aligned_harmonic_difference, difference, transfer
 from tunnelid.signal.harmonic_run import HarmonicRecordError, reduce_harmonic_record
@@ -53,6 +54,9 @@ class FlutterOptions:
         Harmonic content (2nd or 3rd over fundamental) above which quality.csv warns.
     blocks : int or None
         Blocks of the batch-means standard errors (None: a third of the cycles, 4 to 40).
+    notations : tuple of str
+        Extra tables in other notations (``polimi``, ``polimi_k2``, ``ntnu``; docs/notation.md):
+        ``tables()`` then holds ``flutter_derivatives_<notation>`` too.
     loads : tuple of str or None
         Loads to identify. None (default): every one of lift, drag and moment that the channel map
         has (a rig without a drag balance gives no P derivatives); a load named here but missing
@@ -69,8 +73,13 @@ class FlutterOptions:
     blocks: int | None = None
     loads: tuple | None = None
     workers: int = 2
+    notations: tuple = ()
 
     def __post_init__(self):
+        known = ("polimi", "polimi_k2", "ntnu")
+        bad = [n for n in self.notations if n not in known]
+        if bad:
+            raise OptionError(f"notations: unknown notation(s) {', '.join(map(str, bad))}; expected {', '.join(known)}")
         if not isinstance(self.workers, int) or self.workers < 1:
             raise OptionError(f"workers must be a whole number >= 1, got {self.workers!r}")
         if not isinstance(self.harmonics, int) or self.harmonics < 1:
@@ -105,13 +114,42 @@ class RunDerivatives:
 
 
 @dataclass(frozen=True)
-class FlutterDerivativeResult(QualityReport):
+class FlutterDerivativeResult(QualityReport, ResultContract):
     """Result of :func:`run`: derivatives per run, quality findings, provenance."""
 
     runs: tuple
     findings: tuple
     provenance: Provenance
     campaign_title: str = ""
+    notations: tuple = ()
+
+    def tables(self) -> dict:
+        """The tables ``tunnelid fit flutter`` writes, by file stem.
+
+        Returns
+        -------
+        dict of str to DataFrame
+            flutter_derivatives, flutter_derivatives_<notation> (each of ``notations``), quality.
+        """
+        from tunnelid.aero import notation as notation_module
+
+        table = self.to_frame()
+        tables = {"flutter_derivatives": table}
+        for name in self.notations:
+            tables[f"flutter_derivatives_{name}"] = notation_module.convert_table(table, to=name)
+        tables["quality"] = self.quality_frame()
+        return tables
+
+    def summary(self) -> list:
+        """The command line's summary.
+
+        Returns
+        -------
+        list of str
+            Runs, derivatives, quality warnings.
+        """
+        warnings = int((self.quality_frame()["severity"] == "warning").sum())
+        return [f"{len(self.runs)} forced runs, {len(self.to_frame())} derivatives ({warnings} quality warnings)"]
 
     def to_frame(self) -> pd.DataFrame:
         """The tidy table of the spec (one row per derivative of each forced run), plus the
@@ -137,7 +175,7 @@ class FlutterDerivativeResult(QualityReport):
                     "derivative": name, "value": r.values[name], "std_error": r.std_errors[name], **r.extra,
                 })
         extras = sorted({k for r in self.runs for k in r.extra}, key=str)
-        return pd.DataFrame(rows, columns=list(TABLE_COLUMNS) + extras)
+        return add_unit_columns(pd.DataFrame(rows, columns=list(TABLE_COLUMNS) + extras), {"amplitude": per_dof()})
 
 
 def _derivative_order(name: str) -> tuple:
@@ -249,7 +287,7 @@ def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     return result, findings, (run.path, tare_run.path)
 
 
-def run(campaign, options: FlutterOptions = FlutterOptions(), *, progress=None) -> FlutterDerivativeResult:
+def run(campaign, options: FlutterOptions = FlutterOptions(), *, progress=None, **overrides) -> FlutterDerivativeResult:
     """Identify the flutter derivatives of every forced run of a campaign.
 
     Parameters
@@ -259,6 +297,8 @@ def run(campaign, options: FlutterOptions = FlutterOptions(), *, progress=None) 
     options : FlutterOptions
     progress : callable, optional
         Called as ``progress(iterable, total=n)`` around the reduced runs (e.g. ``tqdm.tqdm``).
+    **overrides
+        Options by keyword, replacing those of ``options`` (e.g. ``run(path, target=0.98)``).
 
     Returns
     -------
@@ -270,6 +310,7 @@ def run(campaign, options: FlutterOptions = FlutterOptions(), *, progress=None) 
     CampaignError, ChannelError, DataError
         Naming the file, run, column or line at fault.
     """
+    options = merge_options(options, overrides)
     if not isinstance(campaign, Campaign):
         campaign = read_campaign(campaign)
     if options.loads is None:
@@ -307,4 +348,4 @@ def run(campaign, options: FlutterOptions = FlutterOptions(), *, progress=None) 
                "air_density_kg_m3": campaign.air_density_kg_m3},
     )
     return FlutterDerivativeResult(runs=tuple(results), findings=tuple(findings), provenance=provenance,
-                                   campaign_title=campaign.title)
+                                   campaign_title=campaign.title, notations=tuple(options.notations))

@@ -27,6 +27,7 @@ from tunnelid.io.prediction import Prediction, load_prediction
 from tunnelid.io.provenance import describe_inputs
 from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
+from tunnelid.pipelines.contract import ResultContract, add_unit_columns, merge_options, per_dof
 from tunnelid.records.quality import QualityFinding, QualityReport
 
 __all__ = ["HilOptions", "HilRunResult", "HilCheckResult", "run", "METRIC_COLUMNS", "STATE_COLUMNS", "DOFS"]
@@ -87,7 +88,7 @@ class HilRunResult:
 
 
 @dataclass(frozen=True)
-class HilCheckResult(QualityReport):
+class HilCheckResult(QualityReport, ResultContract):
     """Result of :func:`run`."""
 
     runs: tuple
@@ -95,6 +96,39 @@ class HilCheckResult(QualityReport):
     provenance: Provenance
     length_scale: float
     campaign_title: str = ""
+
+    def tables(self) -> dict:
+        """The tables ``tunnelid check hil`` writes, by file stem.
+
+        Returns
+        -------
+        dict of str to DataFrame
+            hil_metrics, hil_states, quality.
+        """
+        return {"hil_metrics": self.to_frame(), "hil_states": self.states_frame(), "quality": self.quality_frame()}
+
+    def passed(self) -> bool:
+        """Whether every checked dof of every run passed (else ``check hil`` exits 1).
+
+        Returns
+        -------
+        bool
+            True when every row of hil_metrics passed (False when there is none).
+        """
+        table = self.to_frame()
+        return bool(len(table)) and bool(table["passed"].all())
+
+    def summary(self) -> list:
+        """The command line's summary.
+
+        Returns
+        -------
+        list of str
+            Runs and passed dofs.
+        """
+        table = self.to_frame()
+        return [f"{len(self.runs)} hil runs, {int(table['passed'].sum())}/{len(table)} dofs passed (full scale, "
+                f"Froude lambda = {self.length_scale:g})"]
 
     def to_frame(self) -> pd.DataFrame:
         """hil_metrics.csv (the contract's columns, then the extensions).
@@ -105,7 +139,9 @@ class HilCheckResult(QualityReport):
             hil_metrics.csv, one row per run and dof.
         """
         rows = [row for r in self.runs for row in r.metrics]
-        return pd.DataFrame(rows, columns=list(METRIC_COLUMNS + EXTRA_METRIC_COLUMNS))
+        frame = pd.DataFrame(rows, columns=list(METRIC_COLUMNS + EXTRA_METRIC_COLUMNS))
+        return add_unit_columns(frame, {c: per_dof() for c in ("mean_measured", "mean_predicted", "std_measured",
+                                                                "std_predicted")})
 
     def states_frame(self) -> pd.DataFrame:
         """hil_states.csv: smoothed full-scale states, one row per run, time and dof.
@@ -121,8 +157,10 @@ class HilCheckResult(QualityReport):
                 frames.append(pd.DataFrame({"run_id": r.run_id, "time_s": r.time_s, "dof": dof,
                                             "position": states["position"], "velocity": states["velocity"],
                                             "acceleration": states["acceleration"]}))
-        return pd.concat(frames, ignore_index=True)[list(STATE_COLUMNS)] if frames else \
+        frame = pd.concat(frames, ignore_index=True)[list(STATE_COLUMNS)] if frames else \
             pd.DataFrame(columns=list(STATE_COLUMNS))
+        return add_unit_columns(frame, {"position": per_dof(), "velocity": per_dof(suffix="/s"),
+                                        "acceleration": per_dof(suffix="/s^2")})
 
 
 def length_scale_of(campaign: Campaign) -> float:
@@ -242,7 +280,7 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
                         commanded=commanded, metrics=tuple(rows), spectra=spectra_by_dof), findings, loaded.path
 
 
-def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=None) -> HilCheckResult:
+def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=None, **overrides) -> HilCheckResult:
     """Check every ``hil`` run of a campaign against a prediction, at full scale.
 
     Parameters
@@ -253,12 +291,15 @@ def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=No
     options : HilOptions
     progress : callable, optional
         Wraps the iterable of runs (e.g. ``tqdm.tqdm``).
+    **overrides
+        Options by keyword, replacing those of ``options`` (e.g. ``run(path, target=0.98)``).
 
     Returns
     -------
     HilCheckResult
         ``.to_frame()`` is hil_metrics.csv, ``.states_frame()`` hil_states.csv.
     """
+    options = merge_options(options, overrides)
     if not isinstance(campaign, Campaign):
         campaign = read_campaign(campaign)
     scale = length_scale_of(campaign)

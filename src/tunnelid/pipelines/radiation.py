@@ -20,6 +20,7 @@ from tunnelid.io.openfast_ss import HydroDynStateSpace, format_hydrodyn_ss
 from tunnelid.io.provenance import describe_inputs
 from tunnelid.io.wamit import WamitRadiation, read_wamit_1
 from tunnelid.records.provenance import Provenance
+from tunnelid.pipelines.contract import ResultContract, merge_options
 
 __all__ = ["RadiationOptions", "RadiationResult", "read_radiation", "run", "fit_table",
            "evaluate_state_space", "describe_state_space", "FIT_COLUMNS"]
@@ -44,7 +45,7 @@ class RadiationOptions:
 
 
 @dataclass(frozen=True)
-class RadiationResult:
+class RadiationResult(ResultContract):
     """Everything ``tunnelid fit radiation`` writes.
 
     Attributes
@@ -62,6 +63,52 @@ class RadiationResult:
     state_space: HydroDynStateSpace
     table: pd.DataFrame
     provenance: Provenance
+    input_name: str = ""
+
+    def tables(self) -> dict:
+        """The tables ``tunnelid fit radiation`` writes, by file stem.
+
+        Returns
+        -------
+        dict of str to DataFrame
+            radiation_fit.
+        """
+        return {"radiation_fit": self.table}
+
+    def texts(self) -> dict:
+        """radiation.ss (OpenFAST HydroDyn state space).
+
+        Returns
+        -------
+        dict of str to str
+            ``{"radiation.ss": ss_text}``.
+        """
+        return {"radiation.ss": self.ss_text}
+
+    def summary(self) -> list:
+        """The command line's summary: states, worst fits, stability, passivity, K-K consistency.
+
+        Returns
+        -------
+        list of str
+            Lines.
+        """
+        fit, table = self.fit, self.table
+        lo, hi = self.provenance.options.get("band_rad_s", (float("nan"), float("nan")))
+        worst = table.loc[table["r2_K"].idxmin()]
+        kk = table.loc[table["r2_kk"].idxmin()]
+        return [
+            f"{self.input_name}: {fit.n_states} states {fit.states_per_dof}, "
+            f"{len(fit.pairs)} significant pairs, band {lo:g}-{hi:g} rad/s",
+            f"  worst R²(K) {worst['r2_K']:.4f} (K{int(worst['i'])}{int(worst['j'])}), "
+            f"worst of K/A/B {fit.worst_r2:.4f}; "
+            f"{'stable' if fit.stable else 'UNSTABLE'}, "
+            f"{'passive' if fit.passive else 'NOT passive'}"
+            f"{f' after {fit.passivity_iterations} correction(s)' if fit.passivity_iterations else ''}",
+            f"  fitted kernel '{fit.kernel_source}', worst row error "
+            f"{np.nanmax(fit.row_error):.4f}; Kramers–Kronig consistency of the file "
+            f"(R² of ω(A − A∞) against B) worst {kk['r2_kk']:.4f} "
+            f"(K{int(kk['i'])}{int(kk['j'])})"]
 
     @property
     def ss_text(self) -> str:
@@ -96,7 +143,7 @@ def read_radiation(path, *, rho: float = 1025.0, ulen: float = 1.0) -> WamitRadi
     return read_wamit_1(path, rho=rho, ulen=ulen)
 
 
-def run(path, options: RadiationOptions = RadiationOptions()) -> RadiationResult:
+def run(path, options: RadiationOptions = RadiationOptions(), **overrides) -> RadiationResult:
     """Fit the radiation state space of one platform.
 
     Parameters
@@ -104,11 +151,14 @@ def run(path, options: RadiationOptions = RadiationOptions()) -> RadiationResult
     path : path-like
         WAMIT ``.1`` or Capytaine ``.nc``.
     options : RadiationOptions
+    **overrides
+        Options by keyword, replacing those of ``options`` (e.g. ``run(path, target=0.98)``).
 
     Returns
     -------
     RadiationResult
     """
+    options = merge_options(options, overrides)
     data = read_radiation(path, rho=options.rho, ulen=options.ulen)
     fit = rad.fit_radiation_frequency_domain(
         omega=data.omega, added_mass=data.added_mass, damping=data.damping,
@@ -146,7 +196,7 @@ def run(path, options: RadiationOptions = RadiationOptions()) -> RadiationResult
                              "in the band (complex; A and B alike with real values)",
         }})
     return RadiationResult(data=data, fit=fit, state_space=ss, table=table,
-                           provenance=provenance)
+                           provenance=provenance, input_name=Path(path).name)
 
 
 def fit_table(fit: rad.RadiationFit) -> pd.DataFrame:

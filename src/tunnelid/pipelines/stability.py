@@ -25,6 +25,7 @@ from tunnelid.io.derivative_table import read_derivative_table, read_static_curv
 from tunnelid.io.provenance import describe_inputs
 from tunnelid.io.structure import read_structure
 from tunnelid.records.provenance import Provenance
+from tunnelid.pipelines.contract import ResultContract, merge_options
 
 __all__ = ["StabilityOptions", "StabilityRun", "run", "run_structure", "make_source",
            "stability_frame", "flutter_document", "MODELS", "STABILITY_COLUMNS"]
@@ -84,7 +85,7 @@ class StabilityOptions:
 
 
 @dataclass(frozen=True)
-class StabilityRun:
+class StabilityRun(ResultContract):
     """The stability result with its structure, derivative source and provenance."""
 
     result: StabilityResult
@@ -93,6 +94,42 @@ class StabilityRun:
     provenance: Provenance
     title: str = ""
     notes: tuple = field(default_factory=tuple)
+
+    def tables(self) -> dict:
+        """The tables ``tunnelid flutter`` writes, by file stem.
+
+        Returns
+        -------
+        dict of str to DataFrame
+            stability (damping and frequency of every branch against wind speed).
+        """
+        return {"stability": stability_frame(self.result)}
+
+    def documents(self) -> dict:
+        """flutter.json.
+
+        Returns
+        -------
+        dict of str to dict
+            ``{"flutter.json": flutter_document(self)}``.
+        """
+        return {"flutter.json": flutter_document(self)}
+
+    def summary(self) -> list:
+        """The command line's summary: flutter speed or the stable range, and the notes.
+
+        Returns
+        -------
+        list of str
+            Lines.
+        """
+        r = self.result
+        if r.flutter_speed_m_s is None:
+            lines = [f"stable from {r.wind_speed[0]:.4g} to {r.wind_speed[-1]:.4g} m/s"]
+        else:
+            lines = [f"flutter at {r.flutter_speed_m_s:.2f} m/s, {r.flutter_frequency_hz:.4f} Hz "
+                     f"({r.critical_mode} branch)"]
+        return lines + [f"note: {note}" for note in self.notes]
 
 
 def make_source(options: StabilityOptions, *, table=None, dofs=("heave", "pitch")) -> DerivativeSource:
@@ -230,7 +267,7 @@ def static_inputs_at(path, *, mean_angle_deg: float) -> QuasiSteadyCoefficients:
         raise InputError(f"{error} (outside the table's angles)", file=curves.path, column="mean_angle_deg") from None
 
 def run(structure_path, derivatives_path=None, options: StabilityOptions = StabilityOptions(), *,
-        static_path=None) -> StabilityRun:
+        static_path=None, **overrides) -> StabilityRun:
     """Read a structure (and a derivative table for model 'table') and run the p-k sweep.
 
     ``static_path``: a `tunnelid fit static` output folder (or its static_slopes.csv) whose
@@ -247,12 +284,15 @@ def run(structure_path, derivatives_path=None, options: StabilityOptions = Stabi
         Derivative model, wind-speed sweep and p-k settings.
     static_path : str or Path, optional
         A ``tunnelid fit static`` output folder or its static_slopes.csv.
+    **overrides
+        Options by keyword, replacing those of ``options`` (e.g. ``run(path, target=0.98)``).
 
     Returns
     -------
     StabilityRun
         The p-k result with the structure, the derivative source, provenance and notes.
     """
+    options = merge_options(options, overrides)
     structure, document = read_structure(structure_path)
     paths = [Path(structure_path)]
     if static_path is not None:

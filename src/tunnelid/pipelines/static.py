@@ -23,6 +23,7 @@ from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.provenance import describe_inputs
 from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
+from tunnelid.pipelines.contract import ResultContract, merge_options
 
 __all__ = ["StaticOptions", "StaticResult", "run", "COEFFICIENT_COLUMNS", "SLOPE_COLUMNS"]
 
@@ -65,7 +66,7 @@ class StaticOptions:
 
 
 @dataclass(frozen=True)
-class StaticResult:
+class StaticResult(ResultContract):
     """Coefficients per run (or sweep bin) and slopes per angle, with provenance."""
 
     coefficients: pd.DataFrame
@@ -73,6 +74,38 @@ class StaticResult:
     provenance: Provenance
     campaign_title: str = ""
     sweeps: dict = field(default_factory=dict)   # run_id -> largest reduced pitch rate
+
+    def tables(self) -> dict:
+        """The tables ``tunnelid fit static`` writes, by file stem.
+
+        Returns
+        -------
+        dict of str to DataFrame
+            static_coefficients, static_slopes.
+        """
+        return {"static_coefficients": self.coefficients, "static_slopes": self.slopes}
+
+    def summary(self) -> list:
+        """The command line's summary: runs, the slopes nearest 0 deg, fast sweeps.
+
+        Returns
+        -------
+        list of str
+            Lines.
+        """
+        table = self.coefficients
+        fixed = int((table["kind"] == "fixed").sum())
+        lines = [f"{fixed} fixed-angle runs, {len(self.sweeps)} sweeps ({len(table) - fixed} bins)"]
+        near = self.slopes[self.slopes["source"] == "fixed"] if fixed else self.slopes
+        if len(near):
+            row = near.iloc[(near["mean_angle_deg"]).abs().argmin()]
+            lines.append(f"at {row['mean_angle_deg']:.2f} deg: K_L = dC_L/dalpha = {row['dCL_dalpha']:.3f} /rad, "
+                         f"K_M = dC_M/dalpha = {row['dCM_dalpha']:.3f} /rad")
+        for run_id, rate in self.sweeps.items():
+            if rate > 0.01:
+                lines.append(f"note: sweep {run_id} turns fast (max B dtheta/dt / U = {rate:.3g} > 0.01): "
+                             "not quasi-steady")
+        return lines
 
 
 def _is_sweep(info: RunInfo) -> bool:
@@ -126,7 +159,7 @@ def _slopes_frame(rows: pd.DataFrame, options: StaticOptions, source: str) -> pd
     return frame
 
 
-def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None) -> StaticResult:
+def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None, **overrides) -> StaticResult:
     """Static coefficients and slopes of every ``static`` run of a campaign.
 
     Parameters
@@ -135,6 +168,8 @@ def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None) ->
     options : StaticOptions
     progress : callable, optional
         Wraps the iterable of static runs (e.g. ``tqdm.tqdm``).
+    **overrides
+        Options by keyword, replacing those of ``options`` (e.g. ``run(path, target=0.98)``).
 
     Returns
     -------
@@ -146,6 +181,7 @@ def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None) ->
         coefficients at each angle, inverse-variance pooled over the source's rows at that angle,
         and their standard errors).
     """
+    options = merge_options(options, overrides)
     if not isinstance(campaign, Campaign):
         campaign = read_campaign(campaign)
     runs = campaign.runs_of_kind("static")

@@ -33,6 +33,8 @@ from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.provenance import describe_inputs
 from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
+from tunnelid.pipelines.contract import (NONDIM_AMPLITUDE_UNITS, ResultContract, add_unit_columns, merge_options,
+                                         per_dof)
 from tunnelid.records.quality import QualityFinding, QualityReport
 from tunnelid.signal.decay import DecayError, fit_free_decay
 from tunnelid.signal.response import ResponseError, settled_response
@@ -163,7 +165,7 @@ class LockinResult:
 
 
 @dataclass(frozen=True)
-class VivResult(QualityReport):
+class VivResult(QualityReport, ResultContract):
     """Result of :func:`run`."""
 
     decays: tuple
@@ -173,6 +175,40 @@ class VivResult(QualityReport):
     provenance: Provenance
     reference_length_m: float
     campaign_title: str = ""
+
+    def tables(self) -> dict:
+        """The tables ``tunnelid fit viv`` writes, by file stem.
+
+        Returns
+        -------
+        dict of str to DataFrame
+            decay, decay_damping, viv_response, viv_lockin, quality.
+        """
+        return {"decay": self.decay_frame(), "decay_damping": self.damping_amplitude_frame(),
+                "viv_response": self.response_frame(), "viv_lockin": self.lockin_frame(),
+                "quality": self.quality_frame()}
+
+    def to_frame(self) -> pd.DataFrame:
+        """The main table: viv_lockin.csv (the lock-in ranges per Scruton number).
+
+        Returns
+        -------
+        DataFrame
+            :meth:`lockin_frame`.
+        """
+        return self.lockin_frame()
+
+    def summary(self) -> list:
+        """The command line's summary.
+
+        Returns
+        -------
+        list of str
+            Decay runs, viv runs, lock-in ranges, quality warnings.
+        """
+        warnings = int((self.quality_frame()["severity"] == "warning").sum())
+        return [f"{len(self.decays)} decay runs, {len(self.responses)} viv runs, {len(self.ranges)} lock-in "
+                f"ranges ({warnings} quality warnings)"]
 
     def decay_frame(self) -> pd.DataFrame:
         """decay.csv: the spec's columns, then frequency_se_hz, damping_slope_nondim (dζ/d(A/D)),
@@ -205,7 +241,9 @@ class VivResult(QualityReport):
         rows = [{"run_id": d.run_id, "dof": d.dof, "amplitude": a,
                  "amplitude_nondim": _nondim(d.dof, a, self.reference_length_m), "damping_ratio": z}
                 for d in self.decays for a, z in zip(d.peak_amplitude, d.peak_damping_ratio)]
-        return pd.DataFrame(rows, columns=["run_id", "dof", "amplitude", "amplitude_nondim", "damping_ratio"])
+        return add_unit_columns(pd.DataFrame(rows, columns=["run_id", "dof", "amplitude", "amplitude_nondim",
+                                                            "damping_ratio"]),
+                                {"amplitude": per_dof(), "amplitude_nondim": NONDIM_AMPLITUDE_UNITS})
 
     def response_frame(self) -> pd.DataFrame:
         """viv_response.csv: the spec's columns, then settled, amplitude_peak_mean,
@@ -222,7 +260,8 @@ class VivResult(QualityReport):
                  "coherence": r.coherence, **r.extra} for r in self.responses]
         columns = list(RESPONSE_COLUMNS) + ["settled", "amplitude_peak_mean", "amplitude_peak_max",
                                             "coherence"] + extras
-        return pd.DataFrame(rows, columns=columns)
+        return add_unit_columns(pd.DataFrame(rows, columns=columns),
+                                {"amplitude": per_dof(), "amplitude_nondim": NONDIM_AMPLITUDE_UNITS})
 
     def lockin_frame(self) -> pd.DataFrame:
         """viv_lockin.csv: the spec's columns, then decay_run, sweep, points, strouhal_number,
@@ -236,7 +275,8 @@ class VivResult(QualityReport):
         more = ("decay_run", "sweep", "points", "strouhal_number", "scruton_number_cross_wind",
                 "en1991_amplitude_nondim", "griffin_amplitude_nondim")
         rows = [{name: getattr(r, name) for name in LOCKIN_COLUMNS + more} for r in self.ranges]
-        return pd.DataFrame(rows, columns=list(LOCKIN_COLUMNS + more))
+        return add_unit_columns(pd.DataFrame(rows, columns=list(LOCKIN_COLUMNS + more)),
+                                {"peak_amplitude": per_dof(), "peak_amplitude_nondim": NONDIM_AMPLITUDE_UNITS})
 
 
 def _nondim(dof: str, amplitude, reference: float):
@@ -382,7 +422,7 @@ def _settle_findings(curve, threshold: float, options: VivOptions) -> list:
     return findings
 
 
-def run(campaign, options: VivOptions = VivOptions(), *, progress=None) -> VivResult:
+def run(campaign, options: VivOptions = VivOptions(), *, progress=None, **overrides) -> VivResult:
     """Lock-in curves of every configuration of a VIV campaign.
 
     Parameters
@@ -391,6 +431,8 @@ def run(campaign, options: VivOptions = VivOptions(), *, progress=None) -> VivRe
     options : VivOptions
     progress : callable, optional
         Wraps the iterable of viv runs (e.g. ``tqdm.tqdm``).
+    **overrides
+        Options by keyword, replacing those of ``options`` (e.g. ``run(path, target=0.98)``).
 
     Returns
     -------
@@ -404,6 +446,7 @@ def run(campaign, options: VivOptions = VivOptions(), *, progress=None) -> VivRe
         A viv run without its decay run (or naming a wind-on or non-decay run), a decay that does
         not decay, a record too short to settle, ... naming the file, run, column or line.
     """
+    options = merge_options(options, overrides)
     if not isinstance(campaign, Campaign):
         campaign = read_campaign(campaign)
     viv_runs = campaign.runs_of_kind("viv")

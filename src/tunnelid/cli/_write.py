@@ -1,0 +1,187 @@
+"""The one write path of the command line, and the flags every command shares.
+
+A command module registers its own inputs and options, then :func:`add_output_arguments`;
+its ``handle`` calls :func:`check_target` first (before any reduction), runs its pipeline and
+returns :func:`finish`, which writes the result (:func:`write_result`), prints its summary and
+gives the exit status (0 ok, 1 when the result's checks failed).
+
+Flags with one meaning everywhere: ``-o/--output`` (the folder), ``--overwrite`` (replace a
+previous tunnelid output there), ``--format csv|parquet`` (the tables), ``--no-figure`` (no PNG;
+``--no-figures`` is a hidden alias), ``-q/--quiet`` (nothing on stdout, no progress bars) and
+``-v/--verbose`` (also every quality warning and the files written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Callable, Mapping, Sequence
+
+from tunnelid.tables.output import check_output_target, staged_output
+
+__all__ = ["add_output_arguments", "progress_for", "check_target", "write_result", "finish"]
+
+
+def add_output_arguments(parser, *, tables: bool = True, figures: bool = True) -> None:
+    """Add the shared output flags to a sub-command's parser.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The sub-command's parser.
+    tables : bool
+        Whether the command writes tables (adds ``--format``).
+    figures : bool
+        Whether it draws figures (``--no-figure`` and its hidden alias ``--no-figures`` are
+        accepted either way).
+    """
+    parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace a previous tunnelid output in the folder (whole; never merged)")
+    if tables:
+        parser.add_argument("--format", choices=("csv", "parquet"), default="csv",
+                            help="table format (default csv)")
+    else:
+        parser.set_defaults(format="csv")
+    parser.add_argument("--no-figure", dest="no_figure", action="store_true",
+                        help="do not draw the figures" if figures else "accepted everywhere; this command draws none")
+    parser.add_argument("--no-figures", dest="no_figure", action="store_true", help=argparse.SUPPRESS)
+    loudness = parser.add_mutually_exclusive_group()
+    loudness.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no summary")
+    loudness.add_argument("-v", "--verbose", action="store_true",
+                          help="also print every quality warning and the files written")
+
+
+def progress_for(args, desc: str, unit: str = "run") -> Callable | None:
+    """A progress wrapper for a pipeline's ``progress=`` argument (tqdm to stderr).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (``quiet``).
+    desc : str
+        What is counted (e.g. ``"forced runs"``).
+    unit : str
+        The unit of one step.
+
+    Returns
+    -------
+    callable or None
+        ``progress(iterable, total=None)``; None with ``-q`` or when stderr is not a terminal.
+    """
+    if getattr(args, "quiet", False) or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    def progress(items, total=None):
+        return tqdm(items, total=total, desc=desc, unit=unit, file=sys.stderr)
+
+    return progress
+
+
+def check_target(args, inputs: Sequence = ()) -> Path:
+    """Check the output folder before the reduction starts (one-line error naming it).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (``output``, ``overwrite``).
+    inputs : sequence of Path
+        The command's inputs (none may lie inside the output folder).
+
+    Returns
+    -------
+    Path
+        The output folder.
+    """
+    return check_output_target(args.output, overwrite=getattr(args, "overwrite", False), inputs=inputs)
+
+
+def write_result(result, output, *, table_format: str = "csv", figures: Mapping[str, Callable] | None = None,
+                 overwrite: bool = False,
+                 quiet: bool = False, argv: Sequence[str] | None = None, inputs: Sequence = ()) -> tuple[str, ...]:
+    """Write any pipeline result as one output folder.
+
+    Parameters
+    ----------
+    result : tunnelid.pipelines.contract.PipelineResult
+        The result: its ``tables()``, ``documents()``, ``texts()``, figures and metadata.json.
+    output : str or Path
+        The output folder (staged and swapped in whole, :func:`tunnelid.tables.output.staged_output`).
+    table_format : {"csv", "parquet"}
+        Suffix and format of the tables.
+    figures : mapping of str to callable, optional
+        Figure file name -> zero-argument function drawing it (``tunnelid.plotting.<name>.
+        figure_makers(result)``); drawn and saved one by one, with progress.
+    overwrite : bool
+        Replace a previous tunnelid output.
+    quiet : bool
+        No progress bar while drawing and saving figures.
+    argv : sequence of str, optional
+        The command line recorded in metadata.json.
+    inputs : sequence of Path
+        Inputs that must not lie inside the output folder.
+
+    Returns
+    -------
+    tuple of str
+        The file names of the folder (metadata.json last).
+    """
+    if table_format not in ("csv", "parquet"):
+        raise ValueError(f"table format must be csv or parquet, got {table_format!r}")
+    makers = dict(figures or {})
+    with staged_output(output, overwrite=overwrite, argv=argv, inputs=inputs) as out:
+        for stem, frame in result.tables().items():
+            out.write_table(f"{stem}.{table_format}", frame)
+        for name, document in result.documents().items():
+            out.write_json(name, document)
+        for name, text in result.texts().items():
+            out.write_text(name, text)
+        items = makers.items()
+        if makers and not quiet and sys.stderr.isatty():
+            from tqdm import tqdm
+
+            items = tqdm(items, total=len(makers), desc="figures", unit="figure", file=sys.stderr)
+        for name, make in items:
+            out.save_figure(name, make())
+        out.write_json("metadata.json", result.provenance.to_dict())
+        names = out.names
+    return names
+
+
+def finish(result, args, figures: Callable[[], Mapping[str, Callable]] | None = None) -> int:
+    """Write ``result`` as the command line asked, print its summary, return the exit status.
+
+    Parameters
+    ----------
+    result : tunnelid.pipelines.contract.PipelineResult
+        The pipeline result.
+    args : argparse.Namespace
+        The parsed command line (``output``, ``overwrite``, ``format``, ``no_figure``, ``quiet``,
+        ``verbose``; ``argv`` set by :func:`tunnelid.cli.main.main`).
+    figures : callable, optional
+        Returns the figure makers (called only without ``--no-figure``, so that matplotlib is
+        not even imported then), e.g. ``lambda: plotting.viv.figure_makers(result)``.
+
+    Returns
+    -------
+    int
+        0, or 1 when ``result.passed()`` is False (the command ran but its checks failed).
+    """
+    quiet = getattr(args, "quiet", False)
+    names = write_result(result, args.output, table_format=getattr(args, "format", "csv"),
+                         figures=None if figures is None or getattr(args, "no_figure", False) else figures(),
+                         overwrite=getattr(args, "overwrite", False),
+                         quiet=quiet, argv=getattr(args, "argv", None), inputs=getattr(args, "inputs", ()))
+    if not quiet:
+        for line in result.summary():
+            print(line)
+        if getattr(args, "verbose", False):
+            quality = result.quality_frame()
+            for row in quality[quality["severity"] == "warning"].itertuples():
+                print(f"warning: {row.run_id}: {row.check}: {row.message}")
+            print(f"wrote {', '.join(names)} to {args.output}")
+        else:
+            print(f"wrote {len(names)} files to {args.output}")
+    return 0 if result.passed() else 1
