@@ -107,7 +107,7 @@ def test_cli_writes_the_contract_tables(emulated, tmp_path):
     assert list(metrics_table.columns[:13]) == list(hil.METRIC_COLUMNS)
     assert len(metrics_table) == 12 and metrics_table["passed"].all()
     states = pd.read_csv(out / "hil_states.csv")
-    assert list(states.columns) == list(hil.STATE_COLUMNS)
+    assert list(states.columns) == list(hil.STATE_COLUMNS) + ["position_unit", "velocity_unit", "acceleration_unit"]
     assert (out / "metadata.json").is_file() and (out / "quality.csv").is_file()
 
 

@@ -46,7 +46,7 @@ def test_regular_wave_motions_follow_the_rao_table(linear_iea):
         motion = 2 * (m[dof].to_numpy()[:-1] * c).mean()
         assert motion / eta == pytest.approx(rao[k], rel=2e-3)
     table = res.rao
-    assert list(table.columns) == list(pf.RAO_COLUMNS)
+    assert list(table.columns) == list(pf.RAO_COLUMNS) + ["amplitude_unit", "amplitude_panel_unit"]
     heave = table[table["dof"] == "heave"]
     low = heave.iloc[0]
     assert low["amplitude"] == pytest.approx(1.0, abs=0.03)        # long waves: the body follows the surface
