@@ -77,7 +77,7 @@ def test_several_folders_get_an_index(tmp_path, flutter_output):
     out = tmp_path / "reports"
     assert main(["report", str(flutter_output), str(second), "-o", str(out), "-q"]) == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["flutter out-2.html", "flutter out.html", "index.html"]
+    assert names == ["flutter out-2.html", "flutter out.html", "index.html", "metadata.json"]
     index = (out / "index.html").read_text(encoding="utf-8")
     assert 'href="flutter out.html"' in index and 'href="flutter out-2.html"' in index
 

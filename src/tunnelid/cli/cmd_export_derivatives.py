@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from tunnelid.cli._write import add_output_arguments, check_target, finish
 from tunnelid.errors import OptionError
 
 GROUP = "export"
@@ -43,7 +44,6 @@ def register(parser) -> None:
 
     defaults = ExportOptions()
     parser.add_argument("table", type=Path, help="tidy Scanlan derivative table (flutter_derivatives.csv)")
-    parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     parser.add_argument("--grid", default=None,
                         help=f"V* grid: START:STOP:STEP or V1,V2,... (default: steps of {DEFAULT_STEP} "
                              "over the measured range)")
@@ -55,32 +55,16 @@ def register(parser) -> None:
     parser.add_argument("--extrapolate", action="store_true",
                         help="hold K^n H beyond each derivative's range (flagged) instead of leaving it empty")
     parser.add_argument("--mean-angle", type=float, default=None, help="mean angle to select [deg]")
-    parser.add_argument("--format", choices=("csv", "parquet"), default="csv", help="table format (default csv)")
-    parser.add_argument("-q", "--quiet", action="store_true", help="no summary")
+    add_output_arguments(parser, figures=False)
     parser.set_defaults(handler=handle)
 
 
 def handle(args) -> int:
     from tunnelid.pipelines import derivative_export
-    from tunnelid.tables import staged_output
 
+    check_target(args, inputs=[args.table])
     options = derivative_export.ExportOptions(
         grid=parse_grid(args.grid) if args.grid is not None else None,
         notations=tuple(n.strip() for n in args.notation.split(",") if n.strip()),
         interpolation=args.interpolation, extrapolate=args.extrapolate, mean_angle_deg=args.mean_angle)
-    result = derivative_export.run(args.table, options)
-    suffix = ".csv" if args.format == "csv" else ".parquet"
-    quality = result.quality_frame()
-    with staged_output(args.output) as out:
-        for stem, frame in result.tables().items():
-            out.write_table(stem + suffix, frame)
-        if len(quality):
-            out.write_table("quality" + suffix, quality)
-        out.write_json("metadata.json", result.provenance.to_dict())
-    if not args.quiet:
-        grid = result.grid.reduced_velocity
-        print(f"{len(result.grid.names)} derivatives on {grid.size} V* from {grid[0]:g} to {grid[-1]:g} in "
-              f"{', '.join(result.notations)} -> {args.output}")
-        for _, row in quality.iterrows():
-            print(f"note: {row['message']}")
-    return 0
+    return finish(derivative_export.run(args.table, options), args)

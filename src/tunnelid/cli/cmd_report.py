@@ -9,10 +9,11 @@ HELP = "self-contained HTML report (tables, figures, quality findings, provenanc
 
 
 def register(parser) -> None:
+    from tunnelid.cli._write import add_output_arguments
+
     parser.add_argument("folders", type=Path, nargs="+", metavar="OUT_FOLDER",
                         help="output folders written by tunnelid commands")
-    parser.add_argument("-o", "--output", type=Path, required=True, help="report folder")
-    parser.add_argument("-q", "--quiet", action="store_true", help="no summary")
+    add_output_arguments(parser, tables=False, figures=False)
     parser.set_defaults(handler=handle)
 
 
@@ -27,12 +28,14 @@ def _page_names(folders) -> list[str]:
 
 
 def handle(args) -> int:
+    from tunnelid.cli._write import check_target
     from tunnelid.report import collect_output_folder, render_index, render_report
     from tunnelid.tables import staged_output
 
+    check_target(args, inputs=args.folders)
     contents = [collect_output_folder(folder) for folder in args.folders]
     names = _page_names(args.folders)
-    with staged_output(args.output) as out:
+    with staged_output(args.output, overwrite=args.overwrite, argv=args.argv) as out:
         for name, content in zip(names, contents):
             out.write_text(name, render_report(content))
         if len(contents) > 1:

@@ -18,6 +18,7 @@ from tunnelid.aero.notation import NOTATIONS
 from tunnelid.errors import OptionError
 from tunnelid.io.derivative_table import read_derivative_table
 from tunnelid.io.provenance import describe_inputs
+from tunnelid.pipelines.contract import ResultContract, merge_options
 from tunnelid.records.provenance import Provenance
 
 __all__ = ["ExportOptions", "DerivativeExport", "run", "default_grid"]
@@ -84,7 +85,7 @@ def default_grid(points, step: float = DEFAULT_STEP) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class DerivativeExport:
+class DerivativeExport(ResultContract):
     """The resampled table and how it was made.
 
     Attributes
@@ -122,7 +123,23 @@ class DerivativeExport:
         out = {"derivatives_grid": self.to_frame()}
         for notation in self.notations:
             out[f"derivatives_grid_{notation}"] = self.grid.to_wide(notation)
+        quality = self.quality_frame()
+        if len(quality):
+            out["quality"] = quality
         return out
+
+    def summary(self) -> list:
+        """What the CLI prints: the grid, and every extrapolation finding.
+
+        Returns
+        -------
+        list of str
+            One line each.
+        """
+        grid = self.grid.reduced_velocity
+        lines = [f"{len(self.grid.names)} derivatives on {grid.size} V* from {grid[0]:g} to {grid[-1]:g} in "
+                 f"{', '.join(self.notations)}"]
+        return lines + [f"note: {m}" for m in self.quality_frame()["message"]]
 
     def quality_frame(self) -> pd.DataFrame:
         """Extrapolated points, one finding per derivative that has any.
@@ -142,7 +159,7 @@ class DerivativeExport:
         return pd.DataFrame(rows, columns=["run_id", "check", "severity", "value", "threshold", "message"])
 
 
-def run(table, options: ExportOptions = ExportOptions()) -> DerivativeExport:
+def run(table, options: ExportOptions = ExportOptions(), **overrides) -> DerivativeExport:
     """Resample a derivative table on a common V* grid in the requested notations.
 
     Parameters
@@ -151,12 +168,15 @@ def run(table, options: ExportOptions = ExportOptions()) -> DerivativeExport:
         A tidy Scanlan derivative table (CSV or Parquet), e.g. ``flutter_derivatives.csv``.
     options : ExportOptions, optional
         Grid, notations, interpolation.
+    **overrides
+        Options by field name (e.g. ``grid=(4, 6, 8)``), replacing those of ``options``.
 
     Returns
     -------
     DerivativeExport
         The resampled table with its provenance.
     """
+    options = merge_options(options, overrides)
     path = Path(table)
     measured = read_derivative_table(path, mean_angle_deg=options.mean_angle_deg)
     grid = np.asarray(options.grid, dtype=float) if options.grid is not None else default_grid(measured.points)
