@@ -18,7 +18,7 @@ cells = [
         "import pandas as pd\n"
         "from tunnelid.io.campaign import read_campaign\n"
         "from tunnelid.pipelines import admittance\n"
-        "from tunnelid.aero.gust_theory import sears, half_chord_reduced_frequency\n"
+        "from tunnelid.aero.gust_theory import sears, half_chord_reduced_frequency, reference_admittances\n"
         "from tunnelid.plotting.admittance import plot_admittance\n\n"
         "campaign = read_campaign(Path('..') / 'sample_data' / 'gust_flat_plate')\n"
         "print(campaign.title, '-', len(campaign.runs), 'runs; B =', campaign.model.chord_m, 'm')\n"
@@ -31,7 +31,7 @@ cells = [
         "result = admittance.run(campaign, admittance.AdmittanceOptions(resolution_hz=0.5))\n"
         "table = result.to_frame()\n"
         "table[table['method'] == 'tone_regression'].iloc[:, :9].round(4)"),
-    nbf.v4.new_code_cell("fig = plot_admittance(table, title='Sample flat plate: |chi/chi_qs|^2 against V*')"),
+    nbf.v4.new_code_cell("fig = plot_admittance(table, theory=reference_admittances, title='Sample flat plate: |chi/chi_qs|^2 against V*')"),
     nbf.v4.new_markdown_cell("## Against the Sears function\n\nRatio of |chi/chi_qs|^2 to |S(k)|^2 and the "
                              "phase difference, where the (partial) coherence exceeds 0.8:"),
     nbf.v4.new_code_cell(

@@ -32,7 +32,7 @@ cells = [
         "result = flutter.run(campaign)\n"
         "table = result.to_frame()\n"
         "table.head(12)"),
-    nbf.v4.new_code_cell("fig = plot_flutter_derivatives(table, title='Sample flat plate: identified vs Theodorsen')"),
+    nbf.v4.new_code_cell("fig = plot_flutter_derivatives(table, theory=flat_plate_flutter_derivatives, title='Sample flat plate: identified vs Theodorsen')"),
     nbf.v4.new_markdown_cell("## Against Theodorsen's exact flat plate\n\nThe deviation in units of the "
                              "reported standard error: for honest errors about 95 % lie within ±2."),
     nbf.v4.new_code_cell(

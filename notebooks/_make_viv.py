@@ -57,7 +57,7 @@ cells = [
         "import pandas as pd\n"
         "from tunnelid.io.campaign import read_campaign\n"
         "from tunnelid.pipelines import viv\n"
-        "from tunnelid.plotting.viv import plot_lockin_curves, plot_griffin, plot_decay_damping\n\n"
+        "from tunnelid.plotting.viv import plot_lockin_curves, plot_griffin, plot_decay_damping\nfrom tunnelid.aero.viv import peak_amplitude_predictions\n\n"
         "campaign = read_campaign(Path('..') / 'sample_data' / 'viv_twin_box')\n"
         "kinds = pd.Series([r.kind for r in campaign.runs]).value_counts().to_dict()\n"
         "print(campaign.title, '-', kinds, '; D =', campaign.model.depth_m, 'm, B =', campaign.model.chord_m, 'm')"),
@@ -82,7 +82,7 @@ cells = [
         "## Peak amplitude against Scruton number\n\nWith the EN 1991-1-4 approach 1 prediction (rigid section, "
         "K = 1/4π, K_w = 1, c_lat = 1.1) and Griffin's empirical curve for circular cylinders, each at the "
         "Strouhal number 1/V_r,onset of the range — comparisons, not fits."),
-    nbf.v4.new_code_cell("fig = plot_griffin(result.lockin_frame())"),
+    nbf.v4.new_code_cell("fig = plot_griffin(result.lockin_frame(), predictions=peak_amplitude_predictions)"),
     nbf.v4.new_markdown_cell("## Data quality (warnings only)"),
     nbf.v4.new_code_cell("q = result.quality_frame()\nq[q['severity'] == 'warning']"),
 ]

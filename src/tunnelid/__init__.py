@@ -7,6 +7,6 @@ them; ``tables`` and ``plotting`` turn results into files and figures; ``cli`` i
 ``synth`` is the virtual tunnel that makes raw campaigns from known physics.
 """
 
-__version__ = "0.1.0"
+from tunnelid._version import __version__
 
 __all__ = ["__version__"]

@@ -37,13 +37,18 @@ from tunnelid.aero.static import (  # re-exported: the static coefficients at an
     QuasiSteadyCoefficients,
     interpolate_quasi_steady,
 )
+from tunnelid.conventions import GUST_COMPONENTS, SPAN_LOADS
+from tunnelid.signal.spectral import single_input_response, spectral_matrix_from_phasors
 
 __all__ = ["LOADS", "COMPONENTS", "QuasiSteadyCoefficients", "ANGLE_RANGE_TOLERANCE", "AdmittanceEstimate",
            "fit_admittance_cross_spectral", "flat_plate_quasi_steady", "flat_plate_admittance",
-           "normalized_admittance", "gust_scales", "admittance_estimate", "interpolate_quasi_steady"]
+           "normalized_admittance", "gust_scales", "admittance_estimate", "interpolate_quasi_steady",
+           "scale_gust_signals", "frozen_turbulence_delay", "DeckAxisRecord", "align_to_deck_axis",
+           "deck_axis_transfer", "deck_axis_inputs", "equal_normalized_admittance"]
 
-LOADS = ("drag", "lift", "moment")
-COMPONENTS = ("u", "w")
+#: The loads in the order of the admittance arrays and tables: alphabetical (drag, lift, moment).
+LOADS = tuple(sorted(SPAN_LOADS))
+COMPONENTS = GUST_COMPONENTS
 
 
 def flat_plate_quasi_steady(*, mean_angle: float, drag: float = 0.02, drag_slope: float = 0.1) -> QuasiSteadyCoefficients:
@@ -250,3 +255,223 @@ def admittance_estimate(*, frequency, chi, relative_error, coherence, multiple_c
                               coherence=np.asarray(coherence, dtype=float),
                               multiple_coherence=np.asarray(multiple_coherence, dtype=float),
                               quasi_steady=chi_qs, normalized=normalized_admittance(chi, chi_qs))
+
+
+def scale_gust_signals(*, u, w, loads, wind_speed: float, chord: float, air_density: float):
+    """The signals of a gust run scaled as in seed Eq. 5: u/U, w/U, D/(qB), L/(qB), M/(qB^2).
+
+    The transfer of a scaled load to a scaled velocity is then the admittance chi itself.
+    Noise levels (standard deviations in the signals' units) scale the same way.
+
+    Parameters
+    ----------
+    u, w : array_like or float
+        Along-wind and vertical turbulence at the probe. [m/s]
+    loads : sequence of 3 array_like or float
+        Drag, lift [N/m] and moment [N m/m] per unit span, in the order of :data:`LOADS`.
+    wind_speed : float
+        Mean wind speed U. [m/s], > 0
+    chord : float
+        Deck width (chord) B. [m], > 0
+    air_density : float
+        Air density rho. [kg/m^3], > 0
+
+    Returns
+    -------
+    probes : list of 2
+        u/U and w/U. [-]
+    scaled_loads : list of 3
+        D/(qB), L/(qB), M/(qB^2). [-]
+    """
+    velocity_scale, load_scale = gust_scales(wind_speed=wind_speed, chord=chord, air_density=air_density)
+    return [u / velocity_scale, w / velocity_scale], [x / load_scale[i] for i, x in enumerate(loads)]
+
+
+def frozen_turbulence_delay(*, probe_upstream: float, wind_speed: float) -> float:
+    """Time the gust takes from the probe to the deck axis, x_p / U (Taylor's frozen turbulence).
+
+    Taylor G.I. (1938) The spectrum of turbulence. Proc. R. Soc. Lond. A 164, 476-490,
+    doi:10.1098/rspa.1938.0032: the eddies are carried at the mean speed without changing, so
+    the deck axis sees at time t what the probe saw at t - x_p / U.
+
+    Parameters
+    ----------
+    probe_upstream : float
+        Distance x_p of the probe upstream of the deck axis (negative: downstream). [m]
+    wind_speed : float
+        Mean wind speed U. [m/s], > 0
+
+    Returns
+    -------
+    float
+        The delay x_p / U. [s]
+    """
+    return probe_upstream / wind_speed
+
+
+@dataclass(frozen=True)
+class DeckAxisRecord:
+    """A gust record with its probe signals moved to the deck axis by whole samples.
+
+    Attributes
+    ----------
+    time : ndarray
+        Time of the aligned samples (the loads' time). [s]
+    probes : list of ndarray
+        The probe signals, delayed by ``shift`` samples.
+    loads : list of ndarray
+        The load signals, trimmed to the same length.
+    shift : int
+        Whole samples of the delay removed by shifting. [-]
+    residual_delay : float
+        The fraction of a sample still to remove as a phase (:func:`deck_axis_transfer`,
+        :func:`deck_axis_inputs`): delay - shift / sample_rate. [s]
+    """
+
+    time: np.ndarray
+    probes: list
+    loads: list
+    shift: int
+    residual_delay: float
+
+
+def align_to_deck_axis(*, time, probes, loads, delay: float, sample_rate: float) -> DeckAxisRecord:
+    """Move the probe signals to the deck axis: u_deck(t) = u_probe(t - delay).
+
+    Whole samples are removed by pairing load sample j with probe sample j - shift,
+    shift = round(delay * sample_rate); the rest of the delay is returned as ``residual_delay``.
+
+    Parameters
+    ----------
+    time : ndarray (n,)
+        Sample times. [s]
+    probes : sequence of ndarray (n,)
+        Probe signals (u, w, scaled or not).
+    loads : sequence of ndarray (n,)
+        Load signals.
+    delay : float
+        Probe-to-deck delay, :func:`frozen_turbulence_delay`. [s]
+    sample_rate : float
+        Sampling rate. [Hz]
+
+    Returns
+    -------
+    DeckAxisRecord
+
+    Raises
+    ------
+    ValueError
+        The delay is half the record or longer.
+    """
+    shift = int(round(delay * sample_rate))
+    n = len(time)
+    if abs(shift) >= n // 2:
+        raise ValueError(f"the probe delay {delay:.3g} s is longer than half the record")
+    if shift >= 0:
+        probes = [p[:n - shift] for p in probes]
+        loads = [x[shift:] for x in loads]
+        time = time[shift:]
+    else:
+        probes = [p[-shift:] for p in probes]
+        loads = [x[:n + shift] for x in loads]
+        time = time[:n + shift]
+    return DeckAxisRecord(time=time, probes=probes, loads=loads, shift=shift,
+                          residual_delay=delay - shift / sample_rate)
+
+
+def deck_axis_transfer(transfer, frequency, residual_delay: float):
+    """Transfers from probe-referred inputs to the loads, referred to the deck axis.
+
+    With the input at the deck axis lagging the probe by tau, X_deck = X_probe exp(-i omega tau),
+    so a transfer to the probe input becomes H_deck = H_probe exp(i omega tau).
+
+    Parameters
+    ----------
+    transfer : array_like of complex, shape (nf, 3, 2)
+        Load-per-input transfers (e.g. the admittances) at the probe. [-]
+    frequency : array_like, shape (nf,)
+        Frequencies. [Hz]
+    residual_delay : float
+        Delay tau still to remove (:attr:`DeckAxisRecord.residual_delay`). [s]
+
+    Returns
+    -------
+    complex ndarray, shape (nf, 3, 2)
+        The transfers referred to the deck axis.
+    """
+    rotation = np.exp(2j * np.pi * np.asarray(frequency) * residual_delay)[:, None, None]
+    return transfer * rotation
+
+
+def deck_axis_inputs(phasors, frequency: float, residual_delay: float):
+    """Probe phasors moved to the deck axis: X_deck = X_probe exp(-i omega tau).
+
+    Parameters
+    ----------
+    phasors : array_like of complex
+        Phasors of the probe signals at one frequency (e.g. blocks x (u, w)).
+    frequency : float
+        The tone frequency. [Hz]
+    residual_delay : float
+        Delay tau still to remove (:attr:`DeckAxisRecord.residual_delay`). [s]
+
+    Returns
+    -------
+    complex ndarray
+        The phasors at the deck axis, same shape.
+    """
+    return phasors * np.exp(-2j * np.pi * frequency * residual_delay)
+
+
+def equal_normalized_admittance(*, phasors, frequency: float, wind_speed: float, chord: float,
+                                quasi_steady: QuasiSteadyCoefficients):
+    """Admittances of one tone run under Davenport's assumption of one normalised admittance per load.
+
+    chi_Fu / chi_Fu,qs = chi_Fw / chi_Fw,qs = c_F (Davenport 1962, [1]): the load is
+    y_F = c_F (chi_Fu,qs u + chi_Fw,qs w), a single-input transfer from the quasi-steady load z_F,
+    estimated from the block phasors (:func:`tunnelid.signal.spectral.single_input_response`);
+    then chi_Fc = c_F chi_Fc,qs. Used when u and w are collinear across the blocks and cannot be
+    separated. A load whose chi_qs is zero for both components stays NaN.
+
+    Parameters
+    ----------
+    phasors : array_like of complex, shape (blocks, 5)
+        Block phasors of u/U, w/U (at the deck axis), D/(qB), L/(qB), M/(qB^2).
+    frequency : float
+        The tone frequency. [Hz]
+    wind_speed : float
+        Mean wind speed U. [m/s]
+    chord : float
+        Deck width B. [m]
+    quasi_steady : QuasiSteadyCoefficients
+        Static coefficients and slopes that give chi_qs.
+
+    Returns
+    -------
+    estimate : AdmittanceEstimate
+        The six admittances at ``frequency``; the coherence is the ordinary coherence of each load
+        with its quasi-steady load.
+    averages : float
+        Number of averages (blocks) of the spectral estimate. [-]
+    """
+    phasors = np.asarray(phasors)
+    chi_qs = quasi_steady.admittance()
+    z = phasors[:, :2] @ chi_qs.T                            # (blocks, 3) quasi-steady load per block
+    spectra = spectral_matrix_from_phasors(np.hstack([z, phasors[:, 2:]]), frequency=frequency)
+    chi = np.full((1, 3, 2), np.nan, complex)
+    error = np.full((1, 3, 2), np.nan)
+    coherence = np.full((1, 3, 2), np.nan)
+    multiple = np.full((1, 3), np.nan)
+    for i in range(3):
+        if not np.any(chi_qs[i] != 0):
+            continue
+        r = single_input_response(spectra, input=i, outputs=(3 + i,))
+        chi[0, i] = r.transfer[0, 0] * chi_qs[i]
+        error[0, i] = r.relative_error[0, 0]
+        coherence[0, i] = r.coherence[0, 0]
+        multiple[0, i] = r.coherence[0, 0]
+    estimate = admittance_estimate(frequency=[frequency], chi=chi, relative_error=error, coherence=coherence,
+                                   multiple_coherence=multiple, wind_speed=wind_speed, chord=chord,
+                                   quasi_steady=quasi_steady)
+    return estimate, float(spectra.averages)
+

@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tunnelid.conventions import FLUTTER_DERIVATIVES
+
 __all__ = [
     "DERIVATIVE_NAMES",
     "DERIVATIVES_OF_DOF",
@@ -38,7 +40,7 @@ __all__ = [
     "reduced_velocity",
 ]
 
-DERIVATIVE_NAMES = tuple(f"{letter}{i}" for letter in "HAP" for i in range(1, 7))
+DERIVATIVE_NAMES = FLUTTER_DERIVATIVES
 
 #: dof -> load -> (displacement derivative, velocity derivative)
 DERIVATIVES_OF_DOF = {

@@ -30,7 +30,7 @@ from scipy import special
 from tunnelid.aero.theory import theodorsen
 
 __all__ = ["sears", "sears_leading_edge", "liepmann_admittance", "davenport_admittance",
-           "half_chord_reduced_frequency"]
+           "half_chord_reduced_frequency", "reference_admittances"]
 
 
 def half_chord_reduced_frequency(*, frequency, wind_speed: float, chord: float):
@@ -124,3 +124,31 @@ def davenport_admittance(*, frequency, wind_speed: float, chord: float, decay: f
     small = ~big
     out[small] = 1.0 - lam[small] / 3.0  # series, avoids cancellation
     return out
+
+
+def reference_admittances(reduced_velocity, *, davenport_decay: float = 7.0) -> dict:
+    """The theoretical |chi|^2 an admittance figure is read against, as functions of V* = U/(fB).
+
+    Sears |S(k)|^2 and Liepmann's 1/(1 + 2 pi k) with the half-chord reduced frequency
+    k = omega b / U = pi / V* (b = B/2), and Davenport's admittance with lambda = c / V*.
+
+    Parameters
+    ----------
+    reduced_velocity : array_like
+        V* = U / (f B). [-], > 0
+    davenport_decay : float, optional
+        Decay constant c of Davenport's admittance. [-]
+
+    Returns
+    -------
+    dict
+        Curve label (``"Sears"``, ``"Liepmann"``, ``"Davenport (c = 7)"``) -> |chi|^2 at each V*. [-]
+    """
+    vstar = np.asarray(reduced_velocity, dtype=float)
+    k = np.pi / vstar
+    return {
+        "Sears": np.abs(sears(k)) ** 2,
+        "Liepmann": liepmann_admittance(k),
+        f"Davenport (c = {davenport_decay:g})": davenport_admittance(frequency=1.0 / vstar, wind_speed=1.0,
+                                                                      chord=1.0, decay=davenport_decay),
+    }

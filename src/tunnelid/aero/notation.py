@@ -54,6 +54,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from tunnelid.conventions import FLUTTER_DERIVATIVES
 from tunnelid.errors import InputError, OptionError
 
 __all__ = [
@@ -68,8 +69,8 @@ __all__ = [
     "convert_table",
 ]
 
-#: Scanlan's 18 derivative names, in the spec's order.
-DERIVATIVES = tuple(f"{letter}{i}" for letter in "HAP" for i in range(1, 7))
+#: Scanlan's 18 derivative names, H1 ... H6, A1 ... A6, P1 ... P6.
+DERIVATIVES = FLUTTER_DERIVATIVES
 
 #: The notations this module converts between.
 NOTATIONS = ("scanlan", "polimi", "polimi_k2", "ntnu")

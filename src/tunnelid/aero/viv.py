@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tunnelid.conventions import SECTION_DOFS
+
 __all__ = [
     "scruton_number",
     "LockinRange",
@@ -28,6 +30,7 @@ __all__ = [
     "en1991_approach1_amplitude",
     "griffin_amplitude",
     "skop_griffin_parameter",
+    "peak_amplitude_predictions",
 ]
 
 
@@ -50,7 +53,7 @@ def scruton_number(*, damping_ratio, mass, air_density: float, reference_length:
     chord : float, optional
         B, required for pitch. [m]
     """
-    if dof not in ("heave", "sway", "pitch"):
+    if dof not in SECTION_DOFS:
         raise ValueError(f"dof must be heave, sway or pitch, got {dof!r}")
     if not (air_density > 0 and reference_length > 0):
         raise ValueError("air_density and reference_length must be positive")
@@ -251,3 +254,32 @@ def griffin_amplitude(*, scruton_number, strouhal_number: float):
     s_g = skop_griffin_parameter(scruton_number=scruton_number, strouhal_number=strouhal_number)
     value = 1.29 / (1.0 + 0.43 * s_g) ** 3.35
     return float(value) if np.ndim(value) == 0 else value
+
+
+def peak_amplitude_predictions(scruton_number, strouhal_number: float, *,
+                               lateral_force_coefficient: float = 1.1) -> dict:
+    """The peak lock-in amplitudes a Griffin plot is read against, by label.
+
+    EN 1991-1-4 approach 1 (:func:`en1991_approach1_amplitude`, rigid section defaults) and
+    Griffin's empirical curve (:func:`griffin_amplitude`).
+
+    Parameters
+    ----------
+    scruton_number : array_like
+        Sc on the cross-wind dimension D. [-], > 0
+    strouhal_number : float
+        St = f D / U of the lock-in range. [-], > 0
+    lateral_force_coefficient : float, optional
+        c_lat of the EN 1991-1-4 prediction. [-]
+
+    Returns
+    -------
+    dict
+        ``"EN 1991-1-4 approach 1"`` and ``"Griffin (1980)"`` -> peak A/D at each Sc. [-]
+    """
+    return {
+        "EN 1991-1-4 approach 1": en1991_approach1_amplitude(
+            scruton_number=scruton_number, strouhal_number=strouhal_number,
+            lateral_force_coefficient=lateral_force_coefficient),
+        "Griffin (1980)": griffin_amplitude(scruton_number=scruton_number, strouhal_number=strouhal_number),
+    }

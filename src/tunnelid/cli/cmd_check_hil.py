@@ -5,13 +5,13 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from tunnelid.conventions import RIGID_BODY_DOFS as _DOFS
 from tunnelid.errors import OptionError
 
 GROUP = "check"
 NAME = "hil"
 HELP = "HIL runs against a numerical prediction (OpenFAST .out/.outb or CSV), with Kalman state estimates"
 
-_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 
 
 def _limit(text: str, name: str):
@@ -45,11 +45,10 @@ def register(parser) -> None:
 
 
 def handle(args) -> int:
-    from tunnelid.hil.metrics import HilTolerances
     from tunnelid.pipelines import hil
     from tunnelid.tables import staged_output
 
-    tolerances = HilTolerances(nrmse=_limit(args.max_nrmse, "max-nrmse"),
+    tolerances = hil.HilTolerances(nrmse=_limit(args.max_nrmse, "max-nrmse"),
                                correlation=_limit(args.min_correlation, "min-correlation"),
                                delay_s=_limit(args.max_delay, "max-delay"),
                                tracking=_limit(args.max_tracking, "max-tracking"))

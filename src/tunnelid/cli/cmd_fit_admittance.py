@@ -76,7 +76,7 @@ def handle(args) -> int:
     if not args.no_figure:
         from tunnelid.plotting.admittance import plot_admittance
 
-        figure = plot_admittance(table, chord=result.provenance.extra["chord_m"],
+        figure = plot_admittance(table, theory=admittance.reference_admittances, chord=result.provenance.extra["chord_m"],
                                  title=f"{result.campaign_title}: aerodynamic admittance")
     suffix = ".csv" if args.format == "csv" else ".parquet"
     with staged_output(args.output) as out:

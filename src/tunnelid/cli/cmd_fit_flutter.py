@@ -59,15 +59,13 @@ def handle(args) -> int:
     table = result.to_frame()
     extra_tables = {}
     if notations:
-        from tunnelid.aero import notation as notation_module
-
         for name in notations:
-            extra_tables[name] = notation_module.convert_table(table, to=name)
+            extra_tables[name] = result.to_frame(notation=name)
     figure = None
     if not args.no_figure:
         from tunnelid.plotting.flutter_derivatives import plot_flutter_derivatives
 
-        figure = plot_flutter_derivatives(table, title=f"{result.campaign_title}: flutter derivatives (Scanlan)")
+        figure = plot_flutter_derivatives(table, theory=flutter.flat_plate_flutter_derivatives, title=f"{result.campaign_title}: flutter derivatives (Scanlan)")
     suffix = ".csv" if args.format == "csv" else ".parquet"
     with staged_output(args.output) as out:
         out.write_table("flutter_derivatives" + suffix, table)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import sys
 from pathlib import Path
 
@@ -54,7 +55,8 @@ def handle(args) -> int:
         from tunnelid.plotting.viv import plot_decay_damping, plot_griffin, plot_lockin_curves
 
         figures["viv_lockin.png"] = plot_lockin_curves(response, lockin, title=result.campaign_title)
-        figures["viv_griffin.png"] = plot_griffin(lockin, lateral_force_coefficient=args.c_lat)
+        predictions = functools.partial(viv.peak_amplitude_predictions, lateral_force_coefficient=args.c_lat)
+        figures["viv_griffin.png"] = plot_griffin(lockin, predictions=predictions)
         figures["decay_damping.png"] = plot_decay_damping(damping)
     suffix = ".csv" if args.format == "csv" else ".parquet"
     with staged_output(args.output) as out:

@@ -7,7 +7,7 @@ import importlib
 import pkgutil
 import sys
 
-import tunnelid
+from tunnelid._version import __version__
 from tunnelid.errors import TunnelidError
 
 __all__ = ["main", "build_parser"]
@@ -33,7 +33,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="tunnelid",
         description="Wind-tunnel and HIL identification: coefficient tables from raw recordings.",
     )
-    parser.add_argument("--version", action="version", version=f"tunnelid {tunnelid.__version__}")
+    parser.add_argument("--version", action="version", version=f"tunnelid {__version__}")
     top = parser.add_subparsers(dest="command", metavar="COMMAND")
     top.required = True
     groups: dict[str, argparse._SubParsersAction] = {}

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 
+from tunnelid.conventions import dof_kind  # re-exported: the kind of a dof's position, velocity, acceleration
 from tunnelid.errors import OptionError
 
 __all__ = ["FROUDE_EXPONENTS", "froude_factor", "to_full_scale", "to_model_scale", "dof_kind"]
@@ -31,9 +32,6 @@ FROUDE_EXPONENTS = {
     "force": 3.0,
     "moment": 4.0,
 }
-
-_ROTATIONS = ("roll", "pitch", "yaw")
-_TRANSLATIONS = ("surge", "sway", "heave")
 
 
 def froude_factor(kind: str, *, length_scale: float) -> float:
@@ -87,25 +85,3 @@ def to_model_scale(value, kind: str, *, length_scale: float):
         Full-scale length over model-scale length lambda. [-], > 0
     """
     return value / froude_factor(kind, length_scale=length_scale)
-
-
-def dof_kind(dof: str, derivative: int = 0) -> str:
-    """Quantity kind of a platform dof's position (0), velocity (1) or acceleration (2).
-
-    Parameters
-    ----------
-    dof : str
-        Platform dof (``"surge"`` ... ``"yaw"``).
-    derivative : int, optional
-        0 position, 1 velocity, 2 acceleration.
-
-    Returns
-    -------
-    str
-        Quantity kind, a key of FROUDE_EXPONENTS (e.g. ``"angular_velocity"``).
-    """
-    if dof in _TRANSLATIONS:
-        return ("length", "velocity", "acceleration")[derivative]
-    if dof in _ROTATIONS:
-        return ("angle", "angular_velocity", "angular_acceleration")[derivative]
-    raise OptionError(f"unknown platform dof '{dof}'; expected one of {', '.join(_TRANSLATIONS + _ROTATIONS)}")

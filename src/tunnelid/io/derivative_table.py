@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from tunnelid.aero.notation import DERIVATIVES
+from tunnelid.conventions import FLUTTER_DERIVATIVES as DERIVATIVES
 from tunnelid.errors import InputError
 
 __all__ = ["DerivativeTable", "read_derivative_table", "table_points", "StaticCurves", "read_static_curves"]

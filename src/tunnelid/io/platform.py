@@ -31,11 +31,12 @@ except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
 
 import numpy as np
 
+from tunnelid.conventions import RIGID_BODY_DOFS
 from tunnelid.errors import InputError
 
 __all__ = ["SeaSpec", "MorisonMemberSpec", "PlatformSpec", "read_platform", "DOF_NAMES", "SEA_KINDS"]
 
-DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+DOF_NAMES = RIGID_BODY_DOFS
 SEA_KINDS = ("jonswap", "white_noise", "regular", "decay", "still")
 SECOND_ORDER = ("none", "newman", "full")
 

@@ -21,15 +21,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from tunnelid.conventions import RIGID_BODY_DOFS, ROTATIONS
 from tunnelid.errors import ChannelError, DataError, OptionError
 from tunnelid.io.openfast_out import read_openfast_output
 from tunnelid.io.units import UNIT_FACTORS, normalise_unit, to_si_factor
 
 __all__ = ["Prediction", "load_prediction", "parse_prediction_map", "OPENFAST_CHANNELS", "PREDICTION_SIGNALS"]
 
-DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+DOFS = RIGID_BODY_DOFS
 #: Canonical prediction signals and their kind of quantity.
-PREDICTION_SIGNALS = {"time": "time", **{d: ("angle" if d in ("roll", "pitch", "yaw") else "length") for d in DOFS},
+PREDICTION_SIGNALS = {"time": "time", **{d: ("angle" if d in ROTATIONS else "length") for d in DOFS},
                       "wave_elevation": "length"}
 #: Default OpenFAST channel of each signal.
 OPENFAST_CHANNELS = {"surge": "PtfmSurge", "sway": "PtfmSway", "heave": "PtfmHeave", "roll": "PtfmRoll",

@@ -29,8 +29,9 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-from tunnelid.aero.stability import DOFS, SectionalStructure, StructuralMode
+from tunnelid.conventions import SECTION_DOFS as DOFS
 from tunnelid.errors import InputError
+from tunnelid.records.structure import SectionalStructure, StructuralMode
 
 __all__ = ["read_structure"]
 

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tunnelid.conventions import RIGID_BODY_DOFS
 from tunnelid.errors import DataError, OptionError
 
 __all__ = [
@@ -54,7 +55,7 @@ __all__ = [
 ]
 
 #: Names of the six rigid-body dofs in the order of WAMIT's indices 1–6 (array index 0–5).
-DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+DOF_NAMES = RIGID_BODY_DOFS
 
 _GRAVITY = 9.80665
 

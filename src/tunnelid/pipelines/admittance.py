@@ -32,7 +32,10 @@ import numpy as np
 import pandas as pd
 
 from tunnelid.aero.admittance import (COMPONENTS, LOADS, AdmittanceEstimate, QuasiSteadyCoefficients,
-                                      admittance_estimate, gust_scales, interpolate_quasi_steady)
+                                      admittance_estimate, align_to_deck_axis, deck_axis_inputs,
+                                      deck_axis_transfer, equal_normalized_admittance, frozen_turbulence_delay,
+                                      interpolate_quasi_steady, scale_gust_signals)
+from tunnelid.aero.gust_theory import reference_admittances  # re-exported: the figure's theory curves
 from tunnelid.errors import CampaignError, DataError, OptionError
 from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.provenance import describe_inputs
@@ -43,11 +46,11 @@ from tunnelid.records.quality import QualityFinding, QualityReport
 from tunnelid.signal.frequency import is_uniform, refine_frequency
 from tunnelid.signal.harmonic import fit_harmonics
 from tunnelid.signal.spectral import (cross_spectral_matrix, gain_phase_confidence, ordinary_coherence,
-                                      single_input_response,
                                       spectral_matrix_from_phasors, two_input_response)
 
 __all__ = ["AdmittanceOptions", "AdmittanceEntry", "AdmittanceResult", "run", "TABLE_COLUMNS",
-           "quasi_steady_from_campaign", "quasi_steady_from_static", "QUASI_STEADY_SOURCES"]
+           "quasi_steady_from_campaign", "quasi_steady_from_static", "QUASI_STEADY_SOURCES",
+           "reference_admittances"]
 
 TABLE_COLUMNS = ("run_id", "frequency_hz", "reduced_velocity", "load", "component", "chi_real", "chi_imag",
                  "coherence", "normalized_magnitude_squared")
@@ -417,27 +420,17 @@ def _prepare(campaign: Campaign, info: RunInfo, chord: float, density: float, di
             raise DataError(f"the {name} probe is constant (standard deviation {spread:.3g} m/s): no gust to "
                             "relate the loads to", file=str(run.path), run=info.run_id, channel=name,
                             column=", ".join(campaign.channels[name].columns))
-    velocity_scale, load_scale = gust_scales(wind_speed=wind_speed, chord=chord, air_density=density)
     fs = run.sample_rate_hz
-    delay = distance / wind_speed               # frozen turbulence: the probe sees the gust earlier
-    shift = int(round(delay * fs))
-    n = len(time)
-    if abs(shift) >= n // 2:
-        raise DataError(f"the probe delay {delay:.3g} s is longer than half the record", file="campaign.toml",
-                        run=info.run_id, column="probe_upstream_m")
-    probes = [run.signal("u") / velocity_scale, run.signal("w") / velocity_scale]
-    loads = [run.signal(name) / load_scale[i] for i, name in enumerate(LOADS)]
-    # u_deck(t) = u_probe(t - delay): pair load sample j with probe sample j - shift
-    if shift >= 0:
-        probes = [p[:n - shift] for p in probes]
-        loads = [x[shift:] for x in loads]
-        time = time[shift:]
-    else:
-        probes = [p[-shift:] for p in probes]
-        loads = [x[:n + shift] for x in loads]
-        time = time[:n + shift]
-    return _Prepared(info=info, path=run.path, time=time, scaled=probes + loads, sample_rate=fs,
-                     wind_speed=wind_speed, residual_delay=delay - shift / fs)
+    probes, loads = scale_gust_signals(u=run.signal("u"), w=run.signal("w"),
+                                       loads=[run.signal(name) for name in LOADS],
+                                       wind_speed=wind_speed, chord=chord, air_density=density)
+    delay = frozen_turbulence_delay(probe_upstream=distance, wind_speed=wind_speed)
+    try:
+        aligned = align_to_deck_axis(time=time, probes=probes, loads=loads, delay=delay, sample_rate=fs)
+    except ValueError as error:
+        raise DataError(str(error), file="campaign.toml", run=info.run_id, column="probe_upstream_m") from None
+    return _Prepared(info=info, path=run.path, time=aligned.time, scaled=aligned.probes + aligned.loads,
+                     sample_rate=fs, wind_speed=wind_speed, residual_delay=aligned.residual_delay)
 
 
 def _broadband(prep: _Prepared, chord: float, density: float, qs, options: AdmittanceOptions, findings: list) -> AdmittanceEntry:
@@ -468,17 +461,18 @@ def _broadband(prep: _Prepared, chord: float, density: float, qs, options: Admit
                              segments=spectra.segments, segment_length=spectra.segment_length)
     scales = None
     if options.estimator == "Hv":
-        velocity_scale, load_scale = gust_scales(wind_speed=prep.wind_speed, chord=chord, air_density=density)
         levels = options.noise_levels
-        scales = [levels["u"] / velocity_scale, levels["w"] / velocity_scale] + [
-            levels[name] / load_scale[i] for i, name in enumerate(LOADS)]
+        probe_levels, load_levels = scale_gust_signals(u=levels["u"], w=levels["w"],
+                                                       loads=[levels[name] for name in LOADS],
+                                                       wind_speed=prep.wind_speed, chord=chord, air_density=density)
+        scales = probe_levels + load_levels
     try:
         response = two_input_response(selected, inputs=(0, 1), outputs=(2, 3, 4), method=options.estimator,
                                       noise_scales=scales)
     except ValueError as error:
         raise DataError(str(error), file=str(prep.path), run=info.run_id) from None
-    rotation = np.exp(2j * np.pi * selected.frequency * prep.residual_delay)[:, None, None]
-    estimate = admittance_estimate(frequency=selected.frequency, chi=response.transfer * rotation,
+    chi = deck_axis_transfer(response.transfer, selected.frequency, prep.residual_delay)
+    estimate = admittance_estimate(frequency=selected.frequency, chi=chi,
                                    relative_error=response.relative_error, coherence=response.partial_coherence,
                                    multiple_coherence=response.multiple_coherence, wind_speed=prep.wind_speed,
                                    chord=chord, quasi_steady=qs)
@@ -532,7 +526,7 @@ def _tone(prep: _Prepared, options: AdmittanceOptions, findings: list) -> _Tone:
     fit = fit_harmonics(time, prep.scaled, frequency, harmonics=1, blocks=options.blocks)
     phasors = fit.block_phasors.copy()
     # the fraction of a sample left of the probe delay: inputs at the deck lag the probes
-    phasors[:, :2] *= np.exp(-2j * np.pi * frequency * prep.residual_delay)
+    phasors[:, :2] = deck_axis_inputs(phasors[:, :2], frequency, prep.residual_delay)
     return _Tone(prep=prep, frequency=frequency, phasors=phasors)
 
 
@@ -592,31 +586,15 @@ def _tone_group(group, chord, qs, options: AdmittanceOptions, findings: list):
 
 
 def _equal_normalized(tone: _Tone, chord, qs, findings):
-    """One normalised admittance per load: y = c (chi_qs,u u + chi_qs,w w), chi_Fc = c chi_qs,Fc."""
-    chi_qs = qs.admittance()
-    z = tone.phasors[:, :2] @ chi_qs.T                       # (blocks, 3) quasi-steady load per block
-    spectra = spectral_matrix_from_phasors(np.hstack([z, tone.phasors[:, 2:]]), frequency=tone.frequency)
-    chi = np.full((1, 3, 2), np.nan, complex)
-    error = np.full((1, 3, 2), np.nan)
-    coherence = np.full((1, 3, 2), np.nan)
-    multiple = np.full((1, 3), np.nan)
-    for i in range(3):
-        if not np.any(chi_qs[i] != 0):
-            continue
-        r = single_input_response(spectra, input=i, outputs=(3 + i,))
-        chi[0, i] = r.transfer[0, 0] * chi_qs[i]
-        error[0, i] = r.relative_error[0, 0]
-        coherence[0, i] = r.coherence[0, 0]
-        multiple[0, i] = r.coherence[0, 0]
+    """One tone run under Davenport's assumption (aero.admittance.equal_normalized_admittance)."""
+    estimate, averages = equal_normalized_admittance(phasors=tone.phasors, frequency=tone.frequency,
+                                                     wind_speed=tone.prep.wind_speed, chord=chord, quasi_steady=qs)
     input_coherence = float(ordinary_coherence(spectral_matrix_from_phasors(tone.phasors[:, :2],
                                                                             frequency=tone.frequency), 0, 1)[0])
-    estimate = admittance_estimate(frequency=[tone.frequency], chi=chi, relative_error=error, coherence=coherence,
-                                   multiple_coherence=multiple, wind_speed=tone.prep.wind_speed, chord=chord,
-                                   quasi_steady=qs)
     info = tone.prep.info
     return AdmittanceEntry(run_id=info.run_id, method="tone_equal_normalized", wind_speed_m_s=tone.prep.wind_speed,
                            mean_angle_deg=info.mean_angle_deg, estimate=estimate,
-                           input_coherence=np.array([input_coherence]), averages=float(spectra.averages),
+                           input_coherence=np.array([input_coherence]), averages=averages,
                            extra=dict(info.extra))
 
 
@@ -666,9 +644,12 @@ def run(campaign, options: AdmittanceOptions = AdmittanceOptions(), *, progress=
         entries.extend(_tone_group(group, chord, qs_by_run[group[0].prep.info.run_id], options, findings))
     paths.extend(static_paths)
     provenance = Provenance(
-        method="fit_admittance_cross_spectral: two-input (u, w) solve per frequency with the 2x2 input "
-               "spectral matrix (broadband: Welch, Hann; tones: block phasors of whole cycles, grouped by "
-               "frequency), probes moved to the deck axis by the frozen-turbulence delay",
+        method="signal.spectral.two_input_response (u, w) per frequency with the 2x2 input spectral "
+               "matrix (broadband: Welch, Hann; tones: block phasors of whole cycles, grouped by frequency; "
+               "collinear tone groups: aero.admittance.equal_normalized_admittance) on the signals scaled "
+               "by aero.admittance.scale_gust_signals (seed Eq. 5), probes moved to the deck axis "
+               "(aero.admittance.align_to_deck_axis, frozen_turbulence_delay), then "
+               "aero.admittance.admittance_estimate",
         options=_options_record(options),
         inputs=describe_inputs(list(dict.fromkeys(paths)), root=campaign.root),
         extra={"campaign": {"title": campaign.title, "path": str(campaign.root)},

@@ -16,7 +16,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
+from tunnelid.aero import notation as _notation
 from tunnelid.aero.flutter_derivatives import fit_flutter_derivatives_harmonic
+from tunnelid.aero.theory import flat_plate_flutter_derivatives  # re-exported: the figure's reference
+from tunnelid.conventions import SECTION_DOFS, SPAN_LOADS
 from tunnelid.errors import CampaignError, DataError, OptionError
 from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.provenance import describe_inputs_in_background
@@ -26,11 +29,15 @@ from tunnelid.records.quality import QualityFinding, QualityReport
 from tunnelid.signal.harmonic import aligned_harmonic_difference, difference, transfer
 from tunnelid.signal.harmonic_run import HarmonicRecordError, reduce_harmonic_record
 
-__all__ = ["FlutterOptions", "RunDerivatives", "FlutterDerivativeResult", "run", "TABLE_COLUMNS"]
+__all__ = ["FlutterOptions", "RunDerivatives", "FlutterDerivativeResult", "run", "TABLE_COLUMNS", "NOTATIONS",
+           "flat_plate_flutter_derivatives"]
+
+#: The notations :meth:`FlutterDerivativeResult.to_frame` can state the table in.
+NOTATIONS = _notation.NOTATIONS
 
 TABLE_COLUMNS = ("run_id", "dof", "mean_angle_deg", "frequency_hz", "wind_speed_m_s", "reduced_velocity",
                  "K", "amplitude", "derivative", "value", "std_error")
-LOADS = ("lift", "drag", "moment")
+LOADS = SPAN_LOADS
 #: Below this mean wind speed a forced run counts as wind-off. [m/s]
 MIN_WIND_SPEED = 0.5
 
@@ -113,20 +120,28 @@ class FlutterDerivativeResult(QualityReport):
     provenance: Provenance
     campaign_title: str = ""
 
-    def to_frame(self) -> pd.DataFrame:
-        """The tidy table of the spec (one row per derivative of each forced run), plus the
-        runs.csv extra columns.
+    def to_frame(self, notation: str = "scanlan") -> pd.DataFrame:
+        """The tidy table of the campaign format (one row per derivative of each forced run),
+        plus the runs.csv extra columns.
 
         Rows are ordered by mean angle, dof and reduced velocity (then run_id), so that V* never
         decreases within one derivative at one angle: the order ``tunnelid flutter`` expects.
 
+        Parameters
+        ----------
+        notation : str, optional
+            One of :data:`NOTATIONS`: ``"scanlan"`` (the table itself) or a notation the
+            Scanlan table is converted to by :func:`tunnelid.aero.notation.convert_table`.
+
         Returns
         -------
         DataFrame
-            flutter_derivatives.csv, one row per derivative of each forced run.
+            flutter_derivatives.csv, one row per derivative of each forced run (in ``notation``).
         """
+        if notation != "scanlan":
+            return _notation.convert_table(self.to_frame(), to=notation)
         rows = []
-        ordered = sorted(self.runs, key=lambda r: (r.mean_angle_deg, ("heave", "pitch", "sway").index(r.dof),
+        ordered = sorted(self.runs, key=lambda r: (r.mean_angle_deg, SECTION_DOFS.index(r.dof),
                                                    r.reduced_velocity, r.run_id))
         for r in ordered:
             for name in sorted(r.values, key=_derivative_order):

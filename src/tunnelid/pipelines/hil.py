@@ -18,9 +18,11 @@ import numpy as np
 import pandas as pd
 from scipy import interpolate
 
+from tunnelid.conventions import RIGID_BODY_DOFS, dof_kind
 from tunnelid.errors import CampaignError, DataError, IdentificationError, OptionError
 from tunnelid.hil import metrics
-from tunnelid.hil.scaling import dof_kind, froude_factor, to_full_scale
+from tunnelid.hil.metrics import HilTolerances  # re-exported: the pass/fail limits of HilOptions
+from tunnelid.hil.scaling import froude_factor, to_full_scale
 from tunnelid.hil.states import estimate_platform_states
 from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.prediction import Prediction, load_prediction
@@ -29,9 +31,10 @@ from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
 from tunnelid.records.quality import QualityFinding, QualityReport
 
-__all__ = ["HilOptions", "HilRunResult", "HilCheckResult", "run", "METRIC_COLUMNS", "STATE_COLUMNS", "DOFS"]
+__all__ = ["HilOptions", "HilRunResult", "HilCheckResult", "run", "METRIC_COLUMNS", "STATE_COLUMNS", "DOFS",
+           "HilTolerances"]
 
-DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+DOFS = RIGID_BODY_DOFS
 METRIC_COLUMNS = ("run_id", "dof", "mean_measured", "mean_predicted", "std_measured", "std_predicted", "nrmse",
                   "correlation", "peak_frequency_measured_hz", "peak_frequency_predicted_hz", "delay_model_s",
                   "tracking_rms", "passed")

@@ -18,6 +18,7 @@ import pandas as pd
 from tunnelid.aero.static import (
     COEFFICIENTS, StaticCoefficients, bin_pitch_sweep, fit_static_coefficients, fit_static_slopes,
     reduced_pitch_rate)
+from tunnelid.conventions import SPAN_LOADS
 from tunnelid.errors import CampaignError, DataError, OptionError
 from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.provenance import describe_inputs
@@ -157,7 +158,7 @@ def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None) ->
     rows, sweeps, paths = [], {}, [campaign.root / "campaign.toml", campaign.root / "runs.csv"]
     for info in iterable:
         sweep = _is_sweep(info)
-        run_ = load_run(campaign, info, signals=("lift", "drag", "moment") + (("pitch",) if sweep else ()),
+        run_ = load_run(campaign, info, signals=SPAN_LOADS + (("pitch",) if sweep else ()),
                         optional=("wind_speed", "pitch"))
         paths.append(run_.path)
         data = run_.data

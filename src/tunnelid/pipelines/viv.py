@@ -26,6 +26,7 @@ from tunnelid.aero.viv import (
     griffin_amplitude,
     lockin_threshold,
     noise_amplitude,
+    peak_amplitude_predictions,  # re-exported: the curves of the Griffin figure
     scruton_number,
 )
 from tunnelid.errors import CampaignError, DataError, OptionError
@@ -38,7 +39,7 @@ from tunnelid.signal.decay import DecayError, fit_free_decay
 from tunnelid.signal.response import ResponseError, settled_response
 
 __all__ = ["VivOptions", "DecayResult", "VivRunResult", "LockinResult", "VivResult", "run",
-           "DECAY_COLUMNS", "RESPONSE_COLUMNS", "LOCKIN_COLUMNS"]
+           "DECAY_COLUMNS", "RESPONSE_COLUMNS", "LOCKIN_COLUMNS", "peak_amplitude_predictions"]
 
 DECAY_COLUMNS = ("run_id", "dof", "frequency_hz", "damping_ratio", "damping_ratio_se", "scruton_number")
 RESPONSE_COLUMNS = ("run_id", "dof", "decay_run", "scruton_number", "wind_speed_m_s", "reduced_velocity",

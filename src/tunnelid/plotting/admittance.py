@@ -4,21 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from tunnelid.aero.gust_theory import davenport_admittance, liepmann_admittance, sears
+from tunnelid.conventions import GUST_COMPONENTS, SPAN_LOADS
 
 __all__ = ["plot_admittance"]
 
-_LOADS = ("drag", "lift", "moment")
-_COMPONENTS = ("u", "w")
+_LOADS = tuple(sorted(SPAN_LOADS))     # the panel rows: drag, lift, moment, as in admittance.csv
+_COMPONENTS = GUST_COMPONENTS
 
 
 def plot_admittance(table, *, chord: float = 1.0, title: str = "", coherence_threshold: float = 0.8,
-                    davenport_decay: float = 7.0):
+                    theory=None):
     """Six panels (load x component) of |chi/chi_qs|^2 against V* = U/(fB), log-log.
 
     Broadband estimates are lines, tone estimates markers with their confidence intervals; points
-    whose coherence is below ``coherence_threshold`` are drawn faint. Theory: Sears |S(k)|^2 with
-    k = pi / V*, Liepmann's 1/(1 + 2 pi k), Davenport's admittance with lambda = c / V*.
+    whose coherence is below ``coherence_threshold`` are drawn faint. The theory curves come from
+    ``theory`` (e.g. :func:`tunnelid.aero.gust_theory.reference_admittances`: Sears, Liepmann,
+    Davenport, what ``tunnelid fit admittance`` draws); this module computes none itself.
     ``chord`` is unused by the curves (they depend on V* only) and kept for the caption.
 
     Parameters
@@ -31,25 +32,23 @@ def plot_admittance(table, *, chord: float = 1.0, title: str = "", coherence_thr
         Figure title.
     coherence_threshold : float, optional
         Points of lower coherence are drawn faint. [-]
-    davenport_decay : float, optional
-        Decay constant c of Davenport's admittance, lambda = c / V*. [-]
+    theory : callable, optional
+        V* array -> {label: |chi|^2 array}, the reference curves drawn in every panel; None: none.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(3, 2, figsize=(10, 10), sharex=True, sharey=True)
     vstar = np.geomspace(0.8, 100.0, 300)
-    k = np.pi / vstar
-    theory = {
-        "Sears": np.abs(sears(k)) ** 2,
-        "Liepmann": liepmann_admittance(k),
-        f"Davenport (c = {davenport_decay:g})": davenport_admittance(frequency=1.0 / vstar, wind_speed=1.0, chord=1.0,
-                                                                      decay=davenport_decay),
-    }
+    curves = {} if theory is None else theory(vstar)
     styles = {"Sears": "k-", "Liepmann": "k--"}
     for i, load in enumerate(_LOADS):
         for j, component in enumerate(_COMPONENTS):
             ax = axes[i, j]
-            for name, curve in theory.items():
+            for name, curve in curves.items():
                 ax.plot(vstar, curve, styles.get(name, "k:"), lw=1, label=name)
             part = table[(table["load"] == load) & (table["component"] == component)]
             for (run_id, method), rows in part.groupby(["run_id", "method"], sort=False):

@@ -1,15 +1,14 @@
-"""Figure of the 18 flutter derivatives against reduced velocity, with Theodorsen's flat plate."""
+"""Figure of the 18 flutter derivatives against reduced velocity, with a reference (e.g. Theodorsen's flat plate)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from tunnelid.aero.theory import flat_plate_flutter_derivatives
-
 __all__ = ["plot_flutter_derivatives"]
 
 
-def plot_flutter_derivatives(frame, *, theory: bool = True, title: str | None = None):
+def plot_flutter_derivatives(frame, *, theory=None, theory_label: str = "Theodorsen flat plate",
+                             title: str | None = None):
     """A 3 x 6 grid (H, P, A rows; derivatives 1-6 columns) with 2-sigma error bars.
 
     Parameters
@@ -17,8 +16,13 @@ def plot_flutter_derivatives(frame, *, theory: bool = True, title: str | None = 
     frame : pandas.DataFrame
         The tidy table (``reduced_velocity, derivative, value, std_error``; ``mean_angle_deg``
         when present separates the markers).
-    theory : bool
-        Overlay Theodorsen's flat plate (zero for the ten derivatives it lacks).
+    theory : callable, optional
+        Reference curves: reduced-velocity array -> {derivative name: values}, drawn as grey lines
+        (zero for the derivatives it lacks), e.g.
+        :func:`tunnelid.aero.theory.flat_plate_flutter_derivatives` (what ``tunnelid fit flutter``
+        draws). None: no reference.
+    theory_label : str, optional
+        Legend label of the reference curves.
     title : str, optional
         Figure title.
 
@@ -35,15 +39,15 @@ def plot_flutter_derivatives(frame, *, theory: bool = True, title: str | None = 
     vmax = float(frame["reduced_velocity"].max()) if len(frame) else 20.0
     vmin = float(frame["reduced_velocity"].min()) if len(frame) else 1.0
     grid = np.linspace(max(0.5, 0.8 * vmin), 1.1 * vmax, 200)
-    plate = flat_plate_flutter_derivatives(grid)
+    plate = theory(grid) if theory is not None else {}
     angles = sorted(frame["mean_angle_deg"].unique()) if "mean_angle_deg" in frame else [None]
     for row, letter in enumerate("HPA"):
         for col in range(6):
             name = f"{letter}{col + 1}"
             ax = axes[row, col]
-            if theory:
+            if theory is not None:
                 ax.plot(grid, plate.get(name, np.zeros_like(grid)), color="0.5", lw=1.2,
-                        label="Theodorsen flat plate")
+                        label=theory_label)
             for angle in angles:
                 subset = frame[frame["derivative"] == name]
                 if angle is not None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tunnelid.io.wamit import DOF_NAMES
+from tunnelid.conventions import RIGID_BODY_DOFS as DOF_NAMES
 
 __all__ = ["plot_radiation_kernel", "plot_added_mass_damping"]
 

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from tunnelid.aero.viv import en1991_approach1_amplitude, griffin_amplitude
-
 __all__ = ["plot_lockin_curves", "plot_griffin", "plot_decay_damping"]
 
 
@@ -65,19 +63,25 @@ def plot_lockin_curves(response, lockin=None, *, title: str | None = None):
     return fig
 
 
-def plot_griffin(lockin, *, lateral_force_coefficient: float = 1.1, title: str | None = None):
+def plot_griffin(lockin, *, predictions=None, title: str | None = None):
     """Peak amplitude of each lock-in range against the Scruton number (on D), with the
-    EN 1991-1-4 approach 1 and Griffin predictions at that range's Strouhal number.
+    ``predictions`` at that range's Strouhal number (e.g. EN 1991-1-4 approach 1 and Griffin).
 
     Parameters
     ----------
     lockin : pandas.DataFrame
         viv_lockin.csv (``range_index, scruton_number_cross_wind, peak_amplitude_nondim,
         strouhal_number, sweep``; heave and sway only).
-    lateral_force_coefficient : float, optional
-        c_lat of the EN 1991-1-4 prediction. [-]
+    predictions : callable, optional
+        (Scruton-number array, Strouhal number) -> {label: peak A/D array}, e.g.
+        :func:`tunnelid.aero.viv.peak_amplitude_predictions` (what ``tunnelid fit viv`` draws);
+        the first curve is drawn solid, the others dotted. None: measured points only.
     title : str, optional
         Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
@@ -94,11 +98,10 @@ def plot_griffin(lockin, *, lateral_force_coefficient: float = 1.1, title: str |
                 ax.plot(sel["scruton_number_cross_wind"], sel["peak_amplitude_nondim"], marker, color=colour,
                         mfc=colour if sweep == "up" else "none", label=f"range {index} ({sweep})")
             st = float(rows["strouhal_number"].median())
-            ax.plot(sc_grid, en1991_approach1_amplitude(scruton_number=sc_grid, strouhal_number=st,
-                                                        lateral_force_coefficient=lateral_force_coefficient),
-                    "-", color=colour, lw=1, label=f"EN 1991-1-4 approach 1, St = {st:.3g}")
-            ax.plot(sc_grid, griffin_amplitude(scruton_number=sc_grid, strouhal_number=st), ":", color=colour,
-                    lw=1.2, label=f"Griffin (1980), St = {st:.3g}")
+            curves = {} if predictions is None else predictions(sc_grid, st)
+            for n, (label, curve) in enumerate(curves.items()):
+                ax.plot(sc_grid, curve, "-" if n == 0 else ":", color=colour, lw=1 if n == 0 else 1.2,
+                        label=f"{label}, St = {st:.3g}")
         ax.set_xscale("log")
         ax.set_yscale("log")
     ax.set_xlabel("Scruton number $Sc = 4\\pi\\zeta m/(\\rho D^2)$")

@@ -15,6 +15,7 @@ from typing import Mapping
 import numpy as np
 import pandas as pd
 
+from tunnelid.conventions import RIGID_BODY_DOFS, ROTATIONS, SECTION_DOFS, SPAN_LOADS
 from tunnelid.errors import CampaignError, DataError
 
 __all__ = [
@@ -32,9 +33,9 @@ __all__ = [
 
 RUN_KINDS = ("static", "forced", "tare", "gust", "viv", "decay", "hil")
 #: The dofs of a section model (forced, tare, viv, decay runs).
-DOFS = ("heave", "pitch", "sway")
+DOFS = SECTION_DOFS
 
-_HIL_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+_HIL_DOFS = RIGID_BODY_DOFS
 #: Canonical signals of tunnel runs and what kind of quantity each is.
 TUNNEL_SIGNALS = {
     "time": "time",
@@ -50,10 +51,10 @@ TUNNEL_SIGNALS = {
 }
 #: Canonical signals of HIL runs (platform axes, model scale as recorded).
 HIL_SIGNALS = {
-    **{dof: ("angle" if dof in ("roll", "pitch", "yaw") else "length") for dof in _HIL_DOFS},
-    **{f"{dof}_cmd": ("angle" if dof in ("roll", "pitch", "yaw") else "length") for dof in _HIL_DOFS},
+    **{dof: ("angle" if dof in ROTATIONS else "length") for dof in _HIL_DOFS},
+    **{f"{dof}_cmd": ("angle" if dof in ROTATIONS else "length") for dof in _HIL_DOFS},
     **{
-        f"acc_{dof}": ("angular_acceleration" if dof in ("roll", "pitch", "yaw") else "acceleration")
+        f"acc_{dof}": ("angular_acceleration" if dof in ROTATIONS else "acceleration")
         for dof in _HIL_DOFS
     },
     **{name: "force" for name in ("fx", "fy", "fz")},
@@ -63,8 +64,7 @@ HIL_SIGNALS = {
     "wave_elevation": "length",
 }
 CANONICAL_SIGNALS = {**HIL_SIGNALS, **TUNNEL_SIGNALS}
-#: Tunnel loads: totals over span_m in the files, per unit span inside.
-SPAN_LOADS = ("lift", "drag", "moment")
+# Tunnel loads (conventions.SPAN_LOADS): totals over span_m in the files, per unit span inside.
 
 
 @dataclass(frozen=True)

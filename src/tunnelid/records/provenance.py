@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import scipy
 
-import tunnelid
+from tunnelid._version import __version__
 
 __all__ = ["Provenance", "InputFile", "CONVENTIONS"]
 
@@ -52,7 +52,7 @@ class Provenance:
             Version, creation time (UTC), method, options, conventions, inputs and environment.
         """
         return {
-            "tunnelid_version": tunnelid.__version__,
+            "tunnelid_version": __version__,
             "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             "method": self.method,
             "options": dict(self.options),

@@ -19,21 +19,21 @@ import numpy as np
 from scipy import interpolate
 from scipy import signal as sps
 
-from tunnelid.hil.scaling import dof_kind, froude_factor
+from tunnelid.conventions import RIGID_BODY_DOFS, ROTATIONS, dof_kind
+from tunnelid.hil.scaling import froude_factor
 from tunnelid.io.campaign_writer import SyntheticRun, write_campaign
 from tunnelid.io.prediction import Prediction
 
 __all__ = ["HilRunSpec", "HilCampaignSpec", "LAB_CHANNELS", "write_hil_campaign", "true_hil_states", "DOFS"]
 
-DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
-_ROTATIONS = ("roll", "pitch", "yaw")
+DOFS = RIGID_BODY_DOFS
 
 #: The virtual lab's channel map (mm and degrees, as HIL rigs commonly log).
 LAB_CHANNELS = {
     "time": {"column": "t_s", "unit": "s"},
-    **{d: {"column": f"{d}_enc", "unit": "deg" if d in _ROTATIONS else "mm"} for d in DOFS},
-    **{f"{d}_cmd": {"column": f"{d}_set", "unit": "deg" if d in _ROTATIONS else "mm"} for d in DOFS},
-    **{f"acc_{d}": {"column": f"{d}_acc", "unit": "deg/s^2" if d in _ROTATIONS else "m/s^2"} for d in DOFS},
+    **{d: {"column": f"{d}_enc", "unit": "deg" if d in ROTATIONS else "mm"} for d in DOFS},
+    **{f"{d}_cmd": {"column": f"{d}_set", "unit": "deg" if d in ROTATIONS else "mm"} for d in DOFS},
+    **{f"acc_{d}": {"column": f"{d}_acc", "unit": "deg/s^2" if d in ROTATIONS else "m/s^2"} for d in DOFS},
     "wave_elevation": {"column": "eta_probe", "unit": "mm"},
 }
 
@@ -129,7 +129,7 @@ def _run_arrays(spec: HilCampaignSpec, run: HilRunSpec, index: int):
     signals = {"time": t_model}
     truth = {"time_model": t_model, "time_full": t_full, "delay": spec.delay}
     for dof in DOFS:
-        rotation = dof in _ROTATIONS
+        rotation = dof in ROTATIONS
         spline, gain = commands[dof], 1.0 + _gain(spec, dof)
         scale = [froude_factor(dof_kind(dof, k), length_scale=spec.length_scale) for k in range(3)]
         position, velocity, acceleration = (gain * spline(t_full - lag_full, k) for k in range(3))
