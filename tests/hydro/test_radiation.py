@@ -228,6 +228,22 @@ def test_bad_options_and_nan():
         rad.fit_radiation_frequency_domain(**{**kw, "added_mass": bad})
 
 
+
+@pytest.mark.parametrize("option", [dict(kernel="panel"), dict(tolerance=2.0), dict(max_order=1),
+                                    dict(tolerance=0.0)])
+def test_a_bad_option_is_an_error_before_any_warning(option):
+    # without A∞ the fit would warn (AddedMassEstimatedWarning) before fitting: a wrong option
+    # must stop it first, with nothing warned
+    data = _spar()
+    damping = data.damping.copy()
+    damping[:, 2, 2] = -abs(damping[:, 2, 2])          # would warn NegativeDampingWarning too
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with pytest.raises(OptionError):
+            rad.fit_radiation_frequency_domain(omega=data.omega, added_mass=data.added_mass,
+                                               damping=damping, **option)
+    assert caught == []
+
 def test_significance_rules_on_real_files():
     def pairs(path):
         d = read_wamit_1(path)

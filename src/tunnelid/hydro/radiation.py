@@ -566,7 +566,7 @@ def fit_radiation_frequency_domain(*, omega, added_mass, damping, added_mass_inf
     Raises
     ------
     OptionError
-        A bad band, target or order.
+        A bad band, target, order, kernel or tolerance (all checked before any warning).
     DataError
         NaN, non-increasing frequencies, fewer than 8 frequencies in the band.
     IdentificationError
@@ -577,7 +577,47 @@ def fit_radiation_frequency_domain(*, omega, added_mass, damping, added_mass_inf
     NegativeDampingWarning, AddedMassEstimatedWarning, FitTargetWarning,
     KramersKronigWarning (kernel "file" and the file's worst KK R² below 0.99)
     """
+    lo, hi = _check_fit_options(band=band, target=target, max_order=max_order, kernel=kernel,
+                                tolerance=tolerance)
     omega, a, b = _check_coefficients(omega, added_mass, damping)
+    mask = _band_mask(omega, (lo, hi))
+    if mask.sum() < 8:
+        raise DataError(f"only {int(mask.sum())} data frequencies inside the band "
+                        f"{lo:g}–{hi:g} rad/s (need ≥ 8)")
+    # every option and the data are valid: from here on, warnings
+    _warn_negative_damping(omega, b)
+    a_inf, estimated = _infinite_added_mass(omega, a, b, added_mass_infinite)
+    kernels = _choose_kernel(omega, a, b, a_inf, mask, kernel=kernel, present=present,
+                             significance=significance, band=(lo, hi))
+    grid = passivity_grid(omega, hi)
+    column_fits, column_rows = _fit_columns(omega, kernels, a_inf, mask, grid, target=target,
+                                            max_order=int(max_order), passivity=passivity,
+                                            tolerance=tolerance)
+    column_fits, passivity_check = _matrix_passivity(column_fits, column_rows, kernels.kernel,
+                                                     omega[mask], grid, passivity=passivity)
+    A, B, C, states = _assemble(column_fits, column_rows)
+    pair_fits, row_error = _fit_report(A, B, C, states, omega, a, a_inf, mask, kernels, band=(lo, hi),
+                                       target=target, max_order=max_order, tolerance=tolerance,
+                                       iterations=passivity_check.iterations)
+    n = A.shape[0]
+    poles = np.linalg.eigvals(A) if n else np.zeros(0)
+    return RadiationFit(
+        a=A, b=B, c=C, states_per_dof=tuple(int(s) for s in states), pairs=pair_fits,
+        omega=omega, kernel=kernels.kernel, added_mass_infinite=a_inf,
+        added_mass_infinite_estimated=estimated, band=(lo, hi), target=float(target),
+        column_fits=tuple(column_fits), column_rows=tuple(column_rows),
+        passive=passivity_check.passive, min_eigenvalue=passivity_check.min_eigenvalue,
+        passivity_iterations=int(passivity_check.iterations),
+        max_pole_real_part=float(poles.real.max()) if n else -np.inf,
+        kernel_source=kernel, tolerance=tolerance, row_error=row_error,
+    )
+
+
+# The seams of fit_radiation_frequency_domain, in the order it runs them. Warnings raised in a
+# helper use stacklevel=3: they point at the caller of fit_radiation_frequency_domain.
+
+def _check_fit_options(*, band, target, max_order, kernel, tolerance) -> tuple[float, float]:
+    """Every option of the fit, checked before anything is computed or warned; the band (lo, hi)."""
     if not (0 < target < 1):
         raise OptionError(f"fit target must be between 0 and 1, got {target}")
     try:
@@ -588,10 +628,15 @@ def fit_radiation_frequency_domain(*, omega, added_mass, damping, added_mass_inf
         raise OptionError(f"band must satisfy 0 <= lo < hi, got {band!r}")
     if int(max_order) != max_order or max_order < 2:
         raise OptionError(f"max_order must be an integer ≥ 2, got {max_order!r}")
-    mask = _band_mask(omega, (lo, hi))
-    if mask.sum() < 8:
-        raise DataError(f"only {int(mask.sum())} data frequencies inside the band "
-                        f"{lo:g}–{hi:g} rad/s (need ≥ 8)")
+    if kernel not in ("damping", "file"):
+        raise OptionError(f"kernel must be 'damping' or 'file', got {kernel!r}")
+    if tolerance is not None and not (0 < tolerance < 1):
+        raise OptionError(f"tolerance must be between 0 and 1 (or None), got {tolerance}")
+    return lo, hi
+
+
+def _warn_negative_damping(omega, b) -> None:
+    """A NegativeDampingWarning for each diagonal B_ii(ω) below −NEGATIVE_DAMPING_TOLERANCE of its peak."""
     for i in range(6):
         bii = b[:, i, i]
         scale = np.abs(bii).max()
@@ -599,72 +644,104 @@ def fit_radiation_frequency_domain(*, omega, added_mass, damping, added_mass_inf
             k = int(np.argmin(bii))
             warnings.warn(NegativeDampingWarning(
                 f"B_{i + 1}{i + 1} is negative ({bii[k]:.4g}) at {omega[k]:.4g} rad/s"),
-                stacklevel=2)
-    estimated = added_mass_infinite is None
-    if estimated:
-        a_inf = estimate_infinite_added_mass(omega=omega, added_mass=a, damping=b)
-        warnings.warn(AddedMassEstimatedWarning(
-            "the data has no infinite-frequency added mass; A∞ was estimated by a rational "
-            "fit of B + iωA (check it against the panel code if you can)"), stacklevel=2)
-    else:
-        a_inf = np.asarray(added_mass_infinite, dtype=float)
-    if kernel not in ("damping", "file"):
-        raise OptionError(f"kernel must be 'damping' or 'file', got {kernel!r}")
-    if tolerance is not None and not (0 < tolerance < 1):
-        raise OptionError(f"tolerance must be between 0 and 1 (or None), got {tolerance}")
-    kernel_choice = kernel
-    kernel = radiation_kernel(omega=omega, added_mass=a, damping=b, added_mass_infinite=a_inf)
-    pairs = significant_pairs(kernel, present=present, threshold=significance)
+                stacklevel=3)
+
+
+def _infinite_added_mass(omega, a, b, added_mass_infinite):
+    """A∞ as given, or estimated (with an AddedMassEstimatedWarning); and whether it was estimated."""
+    if added_mass_infinite is not None:
+        return np.asarray(added_mass_infinite, dtype=float), False
+    a_inf = estimate_infinite_added_mass(omega=omega, added_mass=a, damping=b)
+    warnings.warn(AddedMassEstimatedWarning(
+        "the data has no infinite-frequency added mass; A∞ was estimated by a rational "
+        "fit of B + iωA (check it against the panel code if you can)"), stacklevel=3)
+    return a_inf, True
+
+
+@dataclass(frozen=True)
+class _Kernels:
+    """The file's K(ω), the K fitted (and the A(ω) it implies), the pairs and their row norms."""
+
+    kernel: np.ndarray        # the file's B + iω(A − A∞), the K the R² are reported on
+    fitted: np.ndarray        # the K fitted: the file's, or the one B implies
+    fitted_a: np.ndarray      # the A(ω) of the K fitted
+    pairs: tuple
+    kk_r2: dict               # (i, j) -> R² of ω(A − A∞) against the one B implies
+    row_norm: np.ndarray      # Σ over the row's pairs and the band of |K_fitted|²
+    error_scale: np.ndarray   # ‖K_i·‖ / √n_i
+
+
+def _choose_kernel(omega, a, b, a_inf, mask, *, kernel, present, significance, band) -> _Kernels:
+    """The kernels, the significant pairs and the Kramers–Kronig check (a warning for kernel "file")."""
+    lo, hi = band
+    file_kernel = radiation_kernel(omega=omega, added_mass=a, damping=b, added_mass_infinite=a_inf)
+    pairs = significant_pairs(file_kernel, present=present, threshold=significance)
     implied = damping_kernel(omega=omega, damping=b)             # Kramers–Kronig, from B
-    kk_r2 = {(i, j): float(r_squared(implied[mask, i, j].imag, kernel[mask, i, j].imag))
+    kk_r2 = {(i, j): float(r_squared(implied[mask, i, j].imag, file_kernel[mask, i, j].imag))
              for i, j in pairs}                                    # = kramers_kronig_r2
     worst_kk = min(kk_r2, key=kk_r2.get) if kk_r2 else None
-    if (kernel_choice == "file" and worst_kk is not None
+    if (kernel == "file" and worst_kk is not None
             and kk_r2[worst_kk] < KRAMERS_KRONIG_R2_WARNING):
         i, j = worst_kk
         warnings.warn(KramersKronigWarning(
             f"A(ω) and B(ω) are not Kramers–Kronig consistent: R² of ω(A − A∞) against the one "
             f"B implies is {kk_r2[worst_kk]:.4f} for K{i + 1}{j + 1} over {lo:g}–{hi:g} rad/s; "
             "the convolution of Eq. 7 uses B only (fit it with kernel 'damping')"),
-            stacklevel=2)
-    if kernel_choice == "damping":
+            stacklevel=3)
+    if kernel == "damping":
         fitted = implied
         fitted_a = a_inf[None] + fitted.imag / omega[:, None, None]
     else:
-        fitted, fitted_a = kernel, a
+        fitted, fitted_a = file_kernel, a
     row_norm = np.zeros(6)
     row_count = np.zeros(6)
     for i, j in pairs:
         row_norm[i] += np.sum(np.abs(fitted[mask, i, j]) ** 2)
         row_count[i] += 1
     error_scale = np.sqrt(row_norm / np.maximum(row_count, 1))     # ‖K_i·‖ / √n_i
+    return _Kernels(kernel=file_kernel, fitted=fitted, fitted_a=fitted_a, pairs=pairs, kk_r2=kk_r2,
+                    row_norm=row_norm, error_scale=error_scale)
 
+
+def _fit_columns(omega, kernels: _Kernels, a_inf, mask, grid, *, target, max_order, passivity,
+                 tolerance):
+    """One shared-pole fit per input dof (column) with a significant pair; a FitTargetWarning
+    for a column that misses the target. Returns (column_fits, column_rows), 6 each."""
     w_band = omega[mask]
-    grid = passivity_grid(omega, hi)
     column_fits, column_rows = [], []
-    blocks_a, blocks_b, blocks_c = [], [], []
     for j in range(6):
-        rows = tuple(i for (i, jj) in pairs if jj == j)
+        rows = tuple(i for (i, jj) in kernels.pairs if jj == j)
         if not rows:
             column_fits.append(None)
             column_rows.append(())
             continue
-        kc = fitted[mask][:, rows, j]
-        fit, worst, met = _fit_column(w_band, kc, fitted_a[mask][:, rows, j], a_inf[rows, j],
-                                      rows, j, target=target, max_order=int(max_order),
+        kc = kernels.fitted[mask][:, rows, j]
+        fit, worst, met = _fit_column(w_band, kc, kernels.fitted_a[mask][:, rows, j], a_inf[rows, j],
+                                      rows, j, target=target, max_order=max_order,
                                       grid=grid, passivity=passivity,
-                                      error_scale=error_scale[list(rows)], tolerance=tolerance)
+                                      error_scale=kernels.error_scale[list(rows)], tolerance=tolerance)
         if not met:
             what = f"R² target {target}" + ("" if tolerance is None else
                                             f" and relative error {tolerance}")
             warnings.warn(FitTargetWarning(
                 f"column {j + 1}: {what} not reached with ≤ {max_order} states "
                 f"(worst R² {worst:.4f} with {fit.order}); raise max_order or relax them"),
-                stacklevel=2)
+                stacklevel=3)
         column_fits.append(fit)
         column_rows.append(rows)
+    return column_fits, column_rows
 
-    # passivity of the whole matrix: check, enforce if needed
+
+@dataclass(frozen=True)
+class _PassivityCheck:
+    passive: bool
+    min_eigenvalue: float     # relative to max|K_ii|
+    iterations: int
+
+
+def _matrix_passivity(column_fits, column_rows, kernel, w_band, grid, *, passivity):
+    """Passivity of the whole matrix K̂: checked on ``grid``, enforced (residue corrections) when
+    ``passivity`` and violated. Returns the (corrected) column fits and the check."""
     entry = [[None] * 6 for _ in range(6)]
     for j, (fit, rows) in enumerate(zip(column_fits, column_rows)):
         for q, i in enumerate(rows):
@@ -677,7 +754,14 @@ def fit_radiation_frequency_domain(*, omega, added_mass, damping, added_mass_inf
         lam, bad = passivity_violations(entry, grid, tolerance=1e-9 * scale, part="real")
         column_fits = [None if fit is None else _gather(fit, entry, j, rows)
                        for j, (fit, rows) in enumerate(zip(column_fits, column_rows))]
+    return column_fits, _PassivityCheck(passive=not bool(bad.any()),
+                                        min_eigenvalue=float(lam.min() / scale),
+                                        iterations=int(iterations))
 
+
+def _assemble(column_fits, column_rows):
+    """The block-diagonal state space (A, B, C) in HydroDyn's sign, and the states per column."""
+    blocks_a, blocks_b, blocks_c = [], [], []
     for j, (fit, rows) in enumerate(zip(column_fits, column_rows)):
         if fit is None:
             continue
@@ -698,47 +782,44 @@ def fit_radiation_frequency_domain(*, omega, added_mass, damping, added_mass_inf
     C = np.hstack(blocks_c) if blocks_c else np.zeros((6, 0))
     if A.shape != (n, n):
         raise IdentificationError("internal error: assembled state space has a wrong size")
+    return A, B, C, states
 
+
+def _fit_report(A, B, C, states, omega, a, a_inf, mask, kernels: _Kernels, *, band, target,
+                max_order, tolerance, iterations):
+    """R² of every pair and the relative error of every row of the assembled model; the
+    FitTargetWarnings of the whole model (row tolerance, passivity correction)."""
+    pairs, kernel, fitted = kernels.pairs, kernels.kernel, kernels.fitted
     k_hat = state_space_kernel(A, B, C, omega)
     a_hat = a_inf[None] + k_hat.imag / omega[:, None, None]
     quality = kernel_fit_quality(omega=omega, kernel=kernel, kernel_fit=k_hat, added_mass=a,
-                                 added_mass_fit=a_hat, pairs=pairs, band=(lo, hi))
+                                 added_mass_fit=a_hat, pairs=pairs, band=band)
     pair_fits = tuple(
         PairFit(i=i, j=j, states=states[j], r2_K=quality[(i, j)][0], r2_A=quality[(i, j)][1],
                 r2_B=quality[(i, j)][2],
                 r2_K_all=float(r_squared(k_hat[:, i, j], kernel[:, i, j])),
                 r2_K_fitted=float(r_squared(k_hat[mask, i, j], fitted[mask, i, j])),
-                r2_kk=kk_r2[(i, j)])
+                r2_kk=kernels.kk_r2[(i, j)])
         for (i, j) in pairs)
     row_error = np.full(6, np.nan)
     for i in sorted({i for i, _ in pairs}):
         cols = [j for ii, j in pairs if ii == i]
         row_error[i] = float(np.sqrt(np.sum(np.abs(k_hat[mask][:, i, cols]
                                                    - fitted[mask][:, i, cols]) ** 2)
-                                     / row_norm[i]))
+                                     / kernels.row_norm[i]))
     if tolerance is not None and np.nanmax(row_error) > tolerance:
         over = ", ".join(f"row {i + 1}: {row_error[i]:.4f}" for i in range(6)
                          if row_error[i] > tolerance)
         warnings.warn(FitTargetWarning(
             f"relative error above the tolerance {tolerance} ({over}) with ≤ {max_order} "
-            f"states per dof"), stacklevel=2)
+            f"states per dof"), stacklevel=3)
     if iterations:
         worst_after = min(p.r2_K_fitted for p in pair_fits)
         if worst_after < target:
             warnings.warn(FitTargetWarning(
                 f"the passivity correction of the whole matrix lowered the worst R² to "
-                f"{worst_after:.4f} (target {target})"), stacklevel=2)
-    poles = np.linalg.eigvals(A) if n else np.zeros(0)
-    return RadiationFit(
-        a=A, b=B, c=C, states_per_dof=tuple(int(s) for s in states), pairs=pair_fits,
-        omega=omega, kernel=kernel, added_mass_infinite=a_inf,
-        added_mass_infinite_estimated=estimated, band=(lo, hi), target=float(target),
-        column_fits=tuple(column_fits), column_rows=tuple(column_rows),
-        passive=not bool(bad.any()), min_eigenvalue=float(lam.min() / scale),
-        passivity_iterations=int(iterations),
-        max_pole_real_part=float(poles.real.max()) if n else -np.inf,
-        kernel_source=kernel_choice, tolerance=tolerance, row_error=row_error,
-    )
+                f"{worst_after:.4f} (target {target})"), stacklevel=3)
+    return pair_fits, row_error
 
 
 def _gather(fit: RationalFit, entry, j, rows) -> RationalFit:
