@@ -50,7 +50,6 @@ VIV_LAB_CHANNELS = {
     "wind_speed": {"column": "U_pitot", "unit": "m/s"},
     "heave": {"column": "z_laser", "unit": "mm", "sign": -1},
 }
-_LAB_HEAVE_FACTOR = -1e3  # SI -> lab unit with sign
 
 
 @dataclass(frozen=True)
