@@ -57,7 +57,7 @@ TABLE_COLUMNS = ("run_id", "frequency_hz", "reduced_velocity", "load", "componen
 EXTRA_COLUMNS = ("chi_magnitude", "chi_phase_deg", "relative_error", "phase_ci_deg", "normalized_ci_low",
                  "normalized_ci_high", "multiple_coherence", "input_coherence", "averages", "method",
                  "wind_speed_m_s", "mean_angle_deg")
-SIGNALS = ("u", "w", *LOADS)
+SIGNALS = (*COMPONENTS, *LOADS)
 _QS_KEYS = {"CD": "drag", "CL": "lift", "CM": "moment", "dCD_dalpha": "drag_slope",
             "dCL_dalpha": "lift_slope", "dCM_dalpha": "moment_slope"}
 #: Values of ``AdmittanceOptions.quasi_steady``.
@@ -414,7 +414,7 @@ def _prepare(campaign: Campaign, info: RunInfo, chord: float, density: float, di
                             run=info.run_id, **where)
     if not wind_speed > MIN_WIND_SPEED:
         raise DataError(f"a gust run needs wind, its mean wind speed is {wind_speed:.3g} m/s", run=info.run_id, **where)
-    for name in ("u", "w"):
+    for name in COMPONENTS:
         spread = float(np.std(run.signal(name)))
         if not spread > 1e-6 * wind_speed:
             raise DataError(f"the {name} probe is constant (standard deviation {spread:.3g} m/s): no gust to "

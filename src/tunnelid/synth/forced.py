@@ -21,6 +21,7 @@ from scipy import signal as sps
 
 from tunnelid.aero.flutter_derivatives import DERIVATIVE_NAMES, DERIVATIVES_OF_DOF, self_excited_transfer
 from tunnelid.aero.theory import flat_plate_flutter_derivatives
+from tunnelid.conventions import SECTION_DOFS
 from tunnelid.io.campaign_writer import SyntheticRun, write_campaign
 
 __all__ = [
@@ -198,7 +199,7 @@ def write_forced_campaign(folder, spec: ForcedCampaignSpec = ForcedCampaignSpec(
                 motion = analytic.real + spec.motion_noise * rng.standard_normal(n)
                 acceleration = (-(omega**2) * analytic).real  # ramps are slow: quasi-harmonic
                 signals = {"time": t.copy()}
-                for other in ("heave", "pitch", "sway"):
+                for other in SECTION_DOFS:
                     signals[other] = motion if other == dof else spec.motion_noise * rng.standard_normal(n)
                 lift = np.full(n, -spec.mass_per_length * GRAVITY)
                 drag = np.zeros(n)

@@ -24,7 +24,7 @@ from typing import Callable
 import numpy as np
 from scipy import signal as sps
 
-from tunnelid.aero.admittance import QuasiSteadyCoefficients, flat_plate_admittance, flat_plate_quasi_steady
+from tunnelid.aero.admittance import LOADS, QuasiSteadyCoefficients, flat_plate_admittance, flat_plate_quasi_steady
 from tunnelid.io.campaign_writer import SyntheticRun, write_campaign
 
 __all__ = ["LAB_CHANNELS", "GUST_STATIC_LAB_CHANNELS", "GustCampaignSpec", "write_gust_campaign",
@@ -182,7 +182,7 @@ def _gust_signals(spec: GustCampaignSpec, rng, duration: float, intensities, ton
     tau = spec.probe_upstream_m / U
     shift = np.exp(2j * np.pi * f * tau)                 # probe sees the gust tau earlier
     irfft = lambda c: np.fft.irfft(c, n)                 # noqa: E731
-    loads = {name: irfft(scale[i] * (chi[:, i, 0] * cu + chi[:, i, 1] * cw)) for i, name in enumerate(("drag", "lift", "moment"))}
+    loads = {name: irfft(scale[i] * (chi[:, i, 0] * cu + chi[:, i, 1] * cw)) for i, name in enumerate(LOADS)}
     u_probe, w_probe = irfft(cu * shift), irfft(cw * shift)
     if tone is not None:
         frequency, ratio, phase_deg = tone
@@ -191,7 +191,7 @@ def _gust_signals(spec: GustCampaignSpec, rng, duration: float, intensities, ton
         Uc = ratio * np.exp(1j * math.radians(phase_deg)) * W
         chi_t = spec.chi(np.array([frequency]))[0]
         carrier = np.exp(1j * omega * t)
-        for i, name in enumerate(("drag", "lift", "moment")):
+        for i, name in enumerate(LOADS):
             loads[name] = loads[name] + (scale[i] * (chi_t[i, 0] * Uc + chi_t[i, 1] * W) * carrier).real
         delay = np.exp(1j * omega * tau)
         u_probe = u_probe + (Uc * delay * carrier).real
