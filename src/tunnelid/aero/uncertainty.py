@@ -40,6 +40,7 @@ import math
 import numpy as np
 
 from tunnelid.aero.notation import DERIVATIVES
+from tunnelid.records.uncertainty import UncertaintyBudget  # re-exported
 
 __all__ = ["UncertaintyBudget", "BudgetColumns", "derivative_budget", "static_budget", "derivative_exponents", "static_exponents", "relative_systematic",
            "combined_uncertainty", "monte_carlo_interval", "air_density_relative"]
@@ -47,62 +48,6 @@ __all__ = ["UncertaintyBudget", "BudgetColumns", "derivative_budget", "static_bu
 # The dof each derivative's motion is, by Scanlan's table (H: lift, A: moment, P: drag).
 _MOTION = {1: "heave", 2: "pitch", 3: "pitch", 4: "heave", 5: "sway", 6: "sway"}
 _DRAG_MOTION = {1: "sway", 2: "pitch", 3: "pitch", 4: "sway", 5: "heave", 6: "heave"}
-
-
-@dataclass(frozen=True)
-class UncertaintyBudget:
-    """Declared standard uncertainties (k = 1) of the systematic errors of a campaign.
-
-    Every field is optional (0 = not declared). Relative uncertainties are fractions (0.005 = 0.5 %).
-
-    Parameters
-    ----------
-    balance_force_rel : float
-        Calibration of the force components (lift, drag). [-]
-    balance_moment_rel : float
-        Calibration of the moment component. [-]
-    wind_speed_rel : float
-        Wind speed U (anemometer, or pitot with its density). Exclusive with dynamic_pressure_rel. [-]
-    dynamic_pressure_rel : float
-        Dynamic pressure q measured by a pitot-static probe. [-]
-    temperature_k : float
-        Air temperature (enters the density). [K]
-    pressure_pa : float
-        Barometric pressure (enters the density). [Pa]
-    chord_m : float
-        Model width B. [m]
-    span_m : float
-        Model span (loads are per unit span). [m]
-    heave_gain_rel, sway_gain_rel, pitch_gain_rel : float
-        Gain of the motion transducers. [-]
-    pitch_offset_deg : float
-        Zero offset of the pitch encoder (moves the static angle). [deg]
-    coverage_factor : float
-        k of the expanded uncertainty U = k u_c. [-]
-    """
-
-    balance_force_rel: float = 0.0
-    balance_moment_rel: float = 0.0
-    wind_speed_rel: float = 0.0
-    dynamic_pressure_rel: float = 0.0
-    temperature_k: float = 0.0
-    pressure_pa: float = 0.0
-    chord_m: float = 0.0
-    span_m: float = 0.0
-    heave_gain_rel: float = 0.0
-    sway_gain_rel: float = 0.0
-    pitch_gain_rel: float = 0.0
-    pitch_offset_deg: float = 0.0
-    coverage_factor: float = 2.0
-
-    def __post_init__(self):
-        for name, value in vars(self).items():
-            if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"[uncertainty] {name} must be a finite number >= 0, got {value!r}")
-        if self.coverage_factor <= 0:
-            raise ValueError("[uncertainty] coverage_factor must be positive")
-        if self.wind_speed_rel and self.dynamic_pressure_rel:
-            raise ValueError("[uncertainty] give wind_speed_rel or dynamic_pressure_rel, not both")
 
 
 def air_density_relative(budget: UncertaintyBudget, *, temperature_c: float, pressure_pa: float) -> float:

@@ -34,7 +34,7 @@ def _text(value) -> str:
 
 
 def register(parser) -> None:
-    from tunnelid.hil.metrics import HilTolerances as T
+    from tunnelid.pipelines.hil import HilTolerances as T
     from tunnelid.pipelines.hil import HilOptions as O
 
     parser.add_argument("campaign", type=Path, help="campaign folder with hil runs and [scaling] length_scale")
@@ -69,11 +69,10 @@ def figure_makers(result) -> dict:
 
 
 def handle(args) -> int:
-    from tunnelid.hil.metrics import HilTolerances
     from tunnelid.pipelines import hil
 
     check_target(args, inputs=[args.campaign, args.prediction])
-    tolerances = build_options(HilTolerances, FLAGS, nrmse=_limit(args.max_nrmse, "max-nrmse"),
+    tolerances = build_options(hil.HilTolerances, FLAGS, nrmse=_limit(args.max_nrmse, "max-nrmse"),
                                correlation=_limit(args.min_correlation, "min-correlation"),
                                delay_s=_limit(args.max_delay, "max-delay"),
                                tracking=_limit(args.max_tracking, "max-tracking"))

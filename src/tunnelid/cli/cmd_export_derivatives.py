@@ -39,8 +39,7 @@ def parse_grid(text: str) -> tuple:
 
 
 def register(parser) -> None:
-    from tunnelid.aero.notation import NOTATIONS
-    from tunnelid.pipelines.derivative_export import DEFAULT_STEP, ExportOptions
+    from tunnelid.pipelines.derivative_export import DEFAULT_STEP, NOTATIONS, ExportOptions
 
     defaults = ExportOptions()
     parser.add_argument("table", type=Path, help="tidy Scanlan derivative table (flutter_derivatives.csv)")

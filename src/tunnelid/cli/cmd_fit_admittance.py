@@ -64,9 +64,11 @@ def _noise_levels(text: str):
 
 def figure_makers(result) -> dict:
     """admittance.png, drawn on demand."""
+    from tunnelid.pipelines import admittance
     from tunnelid.plotting.admittance import plot_admittance
 
-    return {"admittance.png": lambda: plot_admittance(result.to_frame(), chord=result.provenance.extra["chord_m"],
+    return {"admittance.png": lambda: plot_admittance(result.to_frame(), theory=admittance.reference_admittances,
+                                                      chord=result.provenance.extra["chord_m"],
                                                       title=f"{result.campaign_title}: aerodynamic admittance")}
 
 

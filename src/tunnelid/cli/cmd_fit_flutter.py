@@ -41,10 +41,11 @@ def _names(text):
 
 def figure_makers(result) -> dict:
     """flutter_derivatives.png, drawn on demand."""
+    from tunnelid.pipelines import flutter
     from tunnelid.plotting.flutter_derivatives import plot_flutter_derivatives
 
     return {"flutter_derivatives.png": lambda: plot_flutter_derivatives(
-        result.to_frame(), title=f"{result.campaign_title}: flutter derivatives (Scanlan)")}
+        result.to_frame(), theory=flutter.flat_plate_flutter_derivatives, title=f"{result.campaign_title}: flutter derivatives (Scanlan)")}
 
 
 def handle(args) -> int:

@@ -40,12 +40,15 @@ def register(parser) -> None:
 
 def figure_makers(result, lateral_force_coefficient: float) -> dict:
     """viv_lockin.png, viv_griffin.png, decay_damping.png, drawn on demand."""
+    import functools
+
+    from tunnelid.pipelines import viv
     from tunnelid.plotting.viv import plot_decay_damping, plot_griffin, plot_lockin_curves
 
+    predictions = functools.partial(viv.peak_amplitude_predictions, lateral_force_coefficient=lateral_force_coefficient)
     return {"viv_lockin.png": lambda: plot_lockin_curves(result.response_frame(), result.lockin_frame(),
                                                          title=result.campaign_title),
-            "viv_griffin.png": lambda: plot_griffin(result.lockin_frame(),
-                                                    lateral_force_coefficient=lateral_force_coefficient),
+            "viv_griffin.png": lambda: plot_griffin(result.lockin_frame(), predictions=predictions),
             "decay_damping.png": lambda: plot_decay_damping(result.damping_amplitude_frame())}
 
 

@@ -2,7 +2,7 @@
 
 Every key is optional; an unknown key is an error (a misspelt budget entry would silently count as
 zero). Units are in the key names: ``_rel`` a fraction, ``_k`` kelvin, ``_pa`` pascal, ``_m``
-metres, ``_deg`` degrees. The science is :mod:`tunnelid.aero.uncertainty`.
+metres, ``_deg`` degrees. The propagation is :mod:`tunnelid.aero.uncertainty`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import dataclasses
 import math
 from pathlib import Path
 
-from tunnelid.aero.uncertainty import UncertaintyBudget
+from tunnelid.records.uncertainty import UncertaintyBudget
 from tunnelid.errors import CampaignError
 
 __all__ = ["budget_from_settings", "read_uncertainty_budget", "BUDGET_KEYS"]

@@ -14,14 +14,14 @@ import numpy as np
 import pandas as pd
 
 from tunnelid.aero.derivative_grid import DerivativeGrid, resample_derivatives
-from tunnelid.aero.notation import NOTATIONS
+from tunnelid.aero.notation import NOTATIONS  # re-exported: the --notation choices
 from tunnelid.errors import OptionError
 from tunnelid.io.derivative_table import read_derivative_table
 from tunnelid.io.provenance import describe_inputs
 from tunnelid.pipelines.contract import ResultContract, merge_options
 from tunnelid.records.provenance import Provenance
 
-__all__ = ["ExportOptions", "DerivativeExport", "run", "default_grid"]
+__all__ = ["ExportOptions", "DerivativeExport", "run", "default_grid", "NOTATIONS"]
 
 #: Spacing of the default grid. [-] (V* steps of 0.5 resolve every derivative of a deck section at
 #: the 1-4 V* spacing forced-motion campaigns use, without implying more points than were measured

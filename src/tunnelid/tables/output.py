@@ -373,11 +373,11 @@ class StagedOutput:
 
     def _write_metadata(self, argv) -> None:
         """metadata.json, last: the run's document plus how it was made and the folder's files."""
-        import tunnelid
+        from tunnelid._version import __version__
 
         files = sorted(p for p in self.staging_dir.iterdir() if p.name != METADATA_NAME)
         document = dict(self.metadata)
-        document.setdefault("tunnelid_version", tunnelid.__version__)
+        document.setdefault("tunnelid_version", __version__)
         document["command_line"] = None if argv is None else [str(a) for a in argv]
         document["git_commit"] = git_commit()
         document["files"] = [{"name": p.name, "sha256": _sha256(p), "bytes": p.stat().st_size} for p in files]
