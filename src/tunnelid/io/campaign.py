@@ -19,6 +19,8 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 from tunnelid.errors import CampaignError, ChannelError, DataError
+from tunnelid.io import lab, recordings
+from tunnelid.io.balance import parse_balances
 from tunnelid.io.units import UNIT_FACTORS, to_si_factor
 from tunnelid.records.campaign import (
     CANONICAL_SIGNALS,
@@ -37,9 +39,9 @@ __all__ = ["read_campaign", "load_run", "read_raw_columns", "air_density_dry"]
 #: Specific gas constant of dry air [J/(kg K)] (ISO 2533).
 GAS_CONSTANT_DRY_AIR = 287.05
 _RUN_COLUMNS = ("run_id", "kind", "file", "dof", "frequency_hz", "amplitude", "mean_angle_deg",
-                "wind_speed_m_s", "tare_run", "decay_run", "sweep")
+                "wind_speed_m_s", "tare_run", "decay_run", "sweep", "zero_run", "zero_run_after")
 _NUMERIC_RUN_COLUMNS = ("frequency_hz", "amplitude", "mean_angle_deg", "wind_speed_m_s")
-_RAW_SUFFIXES = (".csv", ".parquet", ".pq")
+_RAW_SUFFIXES = recordings.RAW_SUFFIXES
 
 
 def air_density_dry(*, temperature_c: float, pressure_pa: float) -> float:
@@ -116,6 +118,9 @@ def _parse_channels(settings: dict) -> dict[str, ChannelSpec]:
                                file="campaign.toml", channel=name)
         if not isinstance(entry, dict):
             raise ChannelError("must be a table like { column = \"t\", unit = \"s\" }", file="campaign.toml", channel=name)
+        if name == "time" and "waveform" in entry:
+            channels[name] = _waveform_time(entry)
+            continue
         if ("column" in entry) == ("columns" in entry):
             raise ChannelError("give exactly one of 'column' or 'columns'", file="campaign.toml", channel=name)
         columns = entry.get("columns", [entry.get("column")])
@@ -137,11 +142,29 @@ def _parse_channels(settings: dict) -> dict[str, ChannelSpec]:
         sign = entry.get("sign", 1)
         if sign not in (1, -1) or isinstance(sign, bool):
             raise ChannelError(f"'sign' must be 1 or -1, got {sign!r}", file="campaign.toml", channel=name)
-        unknown = sorted(set(entry) - {"column", "columns", "unit", "sign"})
+        unknown = sorted(set(entry) - {"column", "columns", "unit", "sign", "delay_s"})
         if unknown:
             raise ChannelError(f"unknown key(s) {', '.join(unknown)}", file="campaign.toml", channel=name)
-        channels[name] = ChannelSpec(name=name, columns=tuple(columns), unit=str(unit), sign=float(sign), scale=scale)
+        delay = entry.get("delay_s", 0.0)
+        if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not math.isfinite(delay):
+            raise ChannelError(f"'delay_s' must be a number of seconds, got {delay!r}", file="campaign.toml", channel=name)
+        channels[name] = ChannelSpec(name=name, columns=tuple(columns), unit=str(unit), sign=float(sign), scale=scale,
+                                     delay_s=float(delay))
     return channels
+
+
+def _waveform_time(entry: dict) -> ChannelSpec:
+    """``time = { waveform = "Group/Channel" }``: the time base from a TDMS channel's properties."""
+    waveform = entry["waveform"]
+    if not isinstance(waveform, str) or not waveform:
+        raise ChannelError("'waveform' must name a channel \"Group/Channel\"", file="campaign.toml", channel="time")
+    unknown = sorted(set(entry) - {"waveform", "unit"})
+    if unknown:
+        raise ChannelError(f"with 'waveform', time takes no key(s) {', '.join(unknown)}", file="campaign.toml",
+                           channel="time")
+    if entry.get("unit", "s") != "s":
+        raise ChannelError("a waveform time base is in s", file="campaign.toml", channel="time")
+    return ChannelSpec(name="time", columns=(), unit="s", waveform=waveform)
 
 
 def _read_toml(path: Path) -> dict:
@@ -201,7 +224,8 @@ def _parse_runs(root: Path) -> tuple[RunInfo, ...]:
             raise CampaignError("empty file", file=str(path), line=line, column="file")
         raw = root / file
         if raw.suffix.lower() not in _RAW_SUFFIXES:
-            raise CampaignError(f"raw file '{file}' is not CSV or Parquet", file=str(path), line=line, column="file")
+            raise CampaignError(f"raw file '{file}' is of no known recording format (suffixes: "
+                                f"{', '.join(_RAW_SUFFIXES)})", file=str(path), line=line, column="file")
         if not raw.is_file():
             raise CampaignError(f"raw file '{file}' does not exist", file=str(path), line=line, column="file")
         numbers = {c: _parse_number(row.get(c, ""), c, line) for c in _NUMERIC_RUN_COLUMNS}
@@ -219,7 +243,8 @@ def _parse_runs(root: Path) -> tuple[RunInfo, ...]:
             frequency_hz=numbers["frequency_hz"], amplitude=numbers["amplitude"],
             mean_angle_deg=numbers["mean_angle_deg"] or 0.0, wind_speed_m_s=numbers["wind_speed_m_s"],
             tare_run=_optional_text(row.get("tare_run", "")), decay_run=_optional_text(row.get("decay_run", "")),
-            sweep=sweep, extra=extra,
+            sweep=sweep, extra=extra, zero_run=_optional_text(row.get("zero_run", "")),
+            zero_run_after=_optional_text(row.get("zero_run_after", "")),
         ))
     if not runs:
         raise CampaignError("lists no runs", file=str(path))
@@ -256,90 +281,40 @@ def read_campaign(path) -> Campaign:
     if not isinstance(total, bool):
         raise CampaignError("[balance] pitch_is_total_angle must be true or false", file="campaign.toml")
     title = settings.get("title", root.name)
+    channels = _parse_channels(settings)
+    balances = parse_balances(settings)
+    doubled = [name for name in SPAN_LOADS if name in channels] if balances else []
+    if doubled:
+        raise CampaignError(f"[[balances]] give the loads: [channels] must not map {', '.join(doubled)} as well",
+                            file="campaign.toml")
     return Campaign(
         root=root, title=str(title), settings=settings, model=_parse_model(settings),
         air_density_kg_m3=_parse_density(settings), balance_axes=axes, pitch_is_total_angle=total,
-        channels=_parse_channels(settings), runs=_parse_runs(root),
+        channels=channels, runs=_parse_runs(root), balances=balances,
     )
 
 
 # ----------------------------------------------------------------------------- raw files
 def read_raw_columns(path: Path, columns) -> dict[str, np.ndarray]:
-    """Read the named columns of a CSV or Parquet raw file as float arrays.
+    """Read the named columns (channels) of a raw file as float arrays, through the reader registry.
 
-    Raises DataError for unreadable/truncated files or non-numeric cells (with the line), and
-    ChannelError-compatible KeyError-free messages are produced by the caller for missing columns.
+    The reader is chosen by the file's suffix (:mod:`tunnelid.io.recordings`): CSV, Parquet, TDMS,
+    MATLAB or HDF5. Raises DataError for unreadable/truncated files or non-numeric cells (with the
+    line), ChannelError (``column`` set) for a channel that is not in the file.
 
     Parameters
     ----------
     path : Path
-        CSV or Parquet raw file.
+        The raw file.
     columns : iterable of str
-        Column names to read (duplicates are read once).
+        Column or channel names to read (duplicates are read once).
 
     Returns
     -------
     dict of str to ndarray
         Column name -> float array, in the file's units.
     """
-    columns = list(dict.fromkeys(columns))
-    suffix = path.suffix.lower()
-    if suffix == ".csv":
-        try:
-            header = pd.read_csv(path, nrows=0).columns
-        except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
-            raise DataError(f"cannot be read as CSV: {error}", file=str(path)) from None
-        present = {str(c).strip(): c for c in header}
-        _check_columns(path, columns, present)
-        usecols = [present[c] for c in columns]
-        try:
-            fast = pd.read_csv(path, usecols=usecols, engine="c", dtype=float, on_bad_lines="error")
-            fast.columns = [str(c).strip() for c in fast.columns]
-            return {column: fast[column].to_numpy(dtype=float) for column in columns}
-        except pd.errors.ParserError as error:
-            raise DataError(f"malformed or truncated CSV: {error}", file=str(path)) from None
-        except ValueError:
-            pass  # a non-numeric cell: read again as text to say where
-        frame = pd.read_csv(path, usecols=usecols, engine="c", dtype=str, keep_default_na=False)
-        frame.columns = [str(c).strip() for c in frame.columns]
-        result = {}
-        for column in columns:
-            text = frame[column]
-            values = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
-            bad = np.isnan(values) & (text.str.strip().to_numpy() != "") & ~text.str.strip().str.lower().isin(("nan",)).to_numpy()
-            if bad.any():
-                first = int(np.argmax(bad))
-                raise DataError(f"'{text.iloc[first]}' is not a number", file=str(path), column=column, line=first + 2)
-            result[column] = values
-        return result
-    if suffix in (".parquet", ".pq"):
-        import pyarrow.parquet as pq
-
-        try:
-            parquet = pq.ParquetFile(path)
-            schema_names = parquet.schema_arrow.names
-        except Exception as error:  # pyarrow raises several types for a corrupt footer
-            raise DataError(f"cannot be read as Parquet (truncated or corrupt): {error}", file=str(path)) from None
-        _check_columns(path, columns, {name: name for name in schema_names})
-        try:
-            table = parquet.read(columns=columns)
-        except Exception as error:
-            raise DataError(f"cannot be read as Parquet (truncated or corrupt): {error}", file=str(path)) from None
-        result = {}
-        for column in columns:
-            try:
-                result[column] = table.column(column).to_numpy().astype(float, copy=False)
-            except (TypeError, ValueError) as error:
-                raise DataError(f"not numeric: {error}", file=str(path), column=column) from None
-        return result
-    raise DataError("raw files must be CSV or Parquet", file=str(path))
-
-
-def _check_columns(path: Path, columns, present: dict) -> None:
-    for column in columns:
-        if column not in present:
-            raise ChannelError(f"column '{column}' is not in the file (it has: {', '.join(map(str, present))})",
-                               file=str(path), column=column)
+    return recordings.read_columns(Path(path), columns)
 
 
 def _first_bad_line(values: np.ndarray) -> int:
@@ -380,20 +355,16 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
         if "pitch" in campaign.channels and "pitch" not in wanted:
             wanted.append("pitch")
     path = campaign.root / info.file
+    # loads from [[balances]] (raw inputs, calibrated) instead of [channels]
+    from_balances = [name for name in wanted if name in SPAN_LOADS] if campaign.balances else []
+    balances = lab.active_balances(campaign) if from_balances else ()
     for name in wanted:
-        if name not in campaign.channels:
+        if name not in campaign.channels and name not in from_balances:
             raise ChannelError(f"the run needs channel '{name}' but [channels] has no such entry",
                                file="campaign.toml", run=info.run_id, channel=name)
-    columns = [column for name in wanted for column in campaign.channels[name].columns]
-    try:
-        raw = read_raw_columns(path, columns)
-    except ChannelError as error:
-        channel = next(n for n in wanted if error.column in campaign.channels[n].columns)
-        raise ChannelError(f"column '{error.column}' of channel '{channel}' is not in the file",
-                           file=str(path), run=info.run_id, channel=channel, column=error.column) from None
-    except DataError as error:
-        raise DataError(str(error).split(": ", 1)[-1], file=str(path), run=info.run_id,
-                        column=error.column, line=error.line) from None
+    columns = [column for name in wanted if name not in from_balances for column in campaign.channels[name].columns]
+    inputs = [column for balance in balances for column in balance.inputs]
+    raw = _read_run_columns(campaign, info, path, columns + inputs, wanted, balances)
     for column, values in raw.items():
         if np.isfinite(np.add.reduce(values)):
             continue  # one pass, no temporary: a NaN or an infinity anywhere makes the sum non-finite
@@ -407,9 +378,27 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
             bad = ~np.isfinite(values)
             raise DataError("infinite values", file=str(path), run=info.run_id, column=column,
                             line=_first_bad_line(bad))
+    time_spec = campaign.channels["time"]
+    if time_spec.waveform is not None:
+        time_raw = recordings.waveform_time(path, time_spec.waveform)
+        lengths = {len(values) for values in raw.values()}
+        if lengths and lengths != {len(time_raw)}:
+            raise DataError(f"the waveform time base of '{time_spec.waveform}' has {len(time_raw)} samples, the "
+                            f"channels {', '.join(map(str, sorted(lengths)))}", file=str(path), run=info.run_id,
+                            channel="time")
+    else:
+        time_raw = raw[time_spec.columns[0]]
+    _remove_delays(campaign, info, path, raw, wanted, balances, time_raw * time_spec.scale)
+    zeroed = inputs if from_balances else [c for name in wanted if name in SPAN_LOADS for c in campaign.channels[name].columns]
+    drift_raw = _subtract_zeros(campaign, info, raw, zeroed, time_raw * time_spec.scale)
     signals_si = {}
     for name in wanted:
+        if name in from_balances:
+            continue
         spec = campaign.channels[name]
+        if spec.waveform is not None:
+            signals_si[name] = np.asarray(time_raw, dtype=float)
+            continue
         factor = spec.sign * spec.scale
         if len(spec.columns) == 1:
             total = raw[spec.columns[0]] * factor if factor != 1 else raw[spec.columns[0]].copy()
@@ -420,6 +409,20 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
             if factor != 1:
                 total *= factor
         signals_si[name] = total
+    drift = {}
+    if from_balances:
+        loads = lab.balance_loads(balances, raw)
+        signals_si.update({name: loads[name] for name in from_balances})
+        if drift_raw:
+            step = lab.balance_loads(balances, {c: np.array([drift_raw[c]]) for c in inputs})
+            drift = {name: float(step[name][0]) for name in from_balances}
+    elif drift_raw:
+        for name in wanted:
+            if name in SPAN_LOADS:
+                spec = campaign.channels[name]
+                drift[name] = sum(drift_raw[c] for c in spec.columns) * spec.sign * spec.scale
+    if drift:
+        lab.check_drift(info, {name: signals_si[name] for name in drift}, drift, path)
     time = signals_si["time"]
     if np.isnan(time).any():
         raise DataError("the time column has empty cells", file=str(path), run=info.run_id,
@@ -442,6 +445,84 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
             signals_si[name] = signals_si[name] - np.nanmean(signals_si[name])
     frame = pd.DataFrame({name: signals_si[name] for name in wanted}, copy=False)
     return Run(info=info, data=frame, path=path)
+
+
+def _read_run_columns(campaign: Campaign, info: RunInfo, path: Path, columns, wanted, balances) -> dict:
+    """read_raw_columns with the error naming the run and the channel or balance input at fault."""
+    try:
+        return read_raw_columns(path, columns)
+    except ChannelError as error:
+        message = str(error).split(": ", 1)[-1]
+        owner = next((f"channel '{n}'" for n in wanted if n in campaign.channels
+                      and error.column in campaign.channels[n].columns), None)
+        channel = next((n for n in wanted if n in campaign.channels and error.column in campaign.channels[n].columns),
+                       None)
+        if owner is None:
+            balance = next((b.name for b in balances if error.column in b.inputs), "?")
+            owner = f"input of balance '{balance}'"
+        if message.startswith("column '"):
+            message = f"column '{error.column}' of {owner} is not in the file"
+        else:
+            message = f"{message} ({owner})"
+        raise ChannelError(message, file=str(path), run=info.run_id, channel=channel, column=error.column) from None
+    except DataError as error:
+        raise DataError(str(error).split(": ", 1)[-1], file=str(path), run=info.run_id,
+                        column=error.column, line=error.line) from None
+
+
+def _remove_delays(campaign: Campaign, info: RunInfo, path: Path, raw: dict, wanted, balances, time) -> None:
+    """Remove the declared delays (channels' and balances' ``delay_s``) from the raw columns, in place."""
+    delays = {}
+    for name in wanted:
+        spec = campaign.channels.get(name)
+        if spec is not None and spec.delay_s:
+            delays.update({column: spec.delay_s for column in spec.columns})
+    for balance in balances:
+        if balance.delay_s:
+            delays.update({column: balance.delay_s for column in balance.inputs})
+    if not delays:
+        return
+    steps = np.diff(time)
+    if len(steps) == 0 or not np.allclose(steps, steps[0], rtol=1e-6, atol=0):
+        raise DataError("a channel delay can only be removed from uniformly sampled records", file=str(path),
+                        run=info.run_id, channel="time")
+    rate = 1.0 / float(np.mean(steps))
+    for column, delay in delays.items():
+        if np.isnan(raw[column]).any():
+            raise DataError("a channel delay cannot be removed across a gap in the recording", file=str(path),
+                            run=info.run_id, column=column)
+        raw[column] = lab.remove_delay(raw[column], rate, delay)
+
+
+def _subtract_zeros(campaign: Campaign, info: RunInfo, raw: dict, columns, time) -> dict:
+    """Subtract the zero records named by zero_run / zero_run_after, in place; the drift per column."""
+    if not columns or (info.zero_run is None and info.zero_run_after is None):
+        return {}
+    means = {}
+    for key in ("zero_run", "zero_run_after"):
+        name = getattr(info, key)
+        if name is None:
+            continue
+        where = dict(file="runs.csv", run=info.run_id, line=info.line, column=key)
+        if name not in {r.run_id for r in campaign.runs}:
+            raise CampaignError(f"{key} '{name}' is not in the run log", **where)
+        zero = campaign.run(name)
+        if zero.kind != "zero":
+            raise CampaignError(f"{key} '{name}' is a {zero.kind} run, not a zero run", **where)
+        zero_path = campaign.root / zero.file
+        values = _read_run_columns(campaign, zero, zero_path, list(dict.fromkeys(columns)), (), lab.active_balances(campaign)
+                                   if campaign.balances else ())
+        for column, x in values.items():
+            if not np.isfinite(x).all():
+                raise DataError("the zero record has empty, NaN or infinite cells", file=str(zero_path), run=name,
+                                column=column)
+        means[key] = lab.zero_means(values)
+    offsets = lab.zero_offsets(means.get("zero_run"), means.get("zero_run_after"), time)
+    for column in dict.fromkeys(columns):
+        raw[column] = raw[column] - offsets[column]
+    if len(means) < 2:
+        return {}
+    return {c: means["zero_run_after"][c] - means["zero_run"][c] for c in dict.fromkeys(columns)}
 
 
 def _body_to_wind(campaign: Campaign, info: RunInfo, signals_si: dict) -> None:

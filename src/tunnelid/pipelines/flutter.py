@@ -273,7 +273,8 @@ def run(campaign, options: FlutterOptions = FlutterOptions(), *, progress=None) 
     if not isinstance(campaign, Campaign):
         campaign = read_campaign(campaign)
     if options.loads is None:
-        present = tuple(load for load in LOADS if load in campaign.channels)
+        # [[balances]] give all three loads; otherwise the channel map says which it has
+        present = LOADS if campaign.balances else tuple(load for load in LOADS if load in campaign.channels)
         if not present:
             raise CampaignError("[channels] maps none of lift, drag, moment: no loads to identify",
                                 file="campaign.toml")

@@ -30,7 +30,7 @@ __all__ = [
     "Run",
 ]
 
-RUN_KINDS = ("static", "forced", "tare", "gust", "viv", "decay", "hil")
+RUN_KINDS = ("static", "forced", "tare", "gust", "viv", "decay", "hil", "zero")
 #: The dofs of a section model (forced, tare, viv, decay runs).
 DOFS = ("heave", "pitch", "sway")
 
@@ -83,6 +83,11 @@ class ChannelSpec:
         +1 or -1: maps the lab's positive sense onto the canonical one.
     scale : float
         Factor from the raw unit to SI (set by the reader from ``unit``).
+    waveform : str or None
+        ``time`` only: the channel whose waveform properties give the time base (TDMS), instead
+        of a time column.
+    delay_s : float
+        Delay of the channel's conditioning (anti-alias filter, amplifier), removed on reading. [s]
     """
 
     name: str
@@ -90,6 +95,8 @@ class ChannelSpec:
     unit: str
     sign: float = 1.0
     scale: float = 1.0
+    waveform: str | None = None
+    delay_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -120,6 +127,8 @@ class RunInfo:
     decay_run: str | None = None
     sweep: str | None = None
     extra: Mapping[str, object] = field(default_factory=dict)
+    zero_run: str | None = None
+    zero_run_after: str | None = None
 
 
 @dataclass(frozen=True)
@@ -138,6 +147,10 @@ class Campaign:
     pitch_is_total_angle: bool
     channels: Mapping[str, ChannelSpec]
     runs: tuple[RunInfo, ...]
+    #: ``[[balances]]`` (tunnelid.records.balance.BalanceSpec): raw-signal balances giving the loads.
+    balances: tuple = ()
+    #: The box of a multi-box deck whose loads this view of the campaign reads (None: the whole deck).
+    box: str | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "channels", MappingProxyType(dict(self.channels)))
