@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -20,6 +20,7 @@ from tunnelid.aero.flutter_derivatives import fit_flutter_derivatives_harmonic
 from tunnelid.errors import CampaignError, DataError, OptionError
 from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.provenance import describe_inputs_in_background
+from tunnelid.pipelines._flow import FLOW_COLUMNS, run_flow_conditions
 from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
 from tunnelid.records.quality import QualityFinding, QualityReport
@@ -102,6 +103,8 @@ class RunDerivatives:
     values: dict
     std_errors: dict
     extra: dict
+    #: Flow conditions (reynolds_number, blockage_ratio, maskell_q_factor = 1: not corrected).
+    flow: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -135,9 +138,11 @@ class FlutterDerivativeResult(QualityReport):
                     "frequency_hz": r.frequency_hz, "wind_speed_m_s": r.wind_speed_m_s,
                     "reduced_velocity": r.reduced_velocity, "K": r.K, "amplitude": r.amplitude,
                     "derivative": name, "value": r.values[name], "std_error": r.std_errors[name], **r.extra,
+                    **r.flow,
                 })
         extras = sorted({k for r in self.runs for k in r.extra}, key=str)
-        return pd.DataFrame(rows, columns=list(TABLE_COLUMNS) + extras)
+        flow = [c for c in FLOW_COLUMNS if any(c in r.flow for r in self.runs) and c not in extras]
+        return pd.DataFrame(rows, columns=list(TABLE_COLUMNS) + extras + flow)
 
 
 def _derivative_order(name: str) -> tuple:
@@ -245,7 +250,9 @@ def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     result = RunDerivatives(run_id=info.run_id, dof=info.dof, mean_angle_deg=info.mean_angle_deg,
                             frequency_hz=reduction.frequency, wind_speed_m_s=wind_speed,
                             reduced_velocity=estimate.reduced_velocity, K=estimate.K, amplitude=amplitude,
-                            values=estimate.values, std_errors=estimate.std_errors, extra=dict(info.extra))
+                            values=estimate.values, std_errors=estimate.std_errors, extra=dict(info.extra),
+                            flow=run_flow_conditions(campaign, wind_speed=wind_speed,
+                                                     angle_rad=math.radians(info.mean_angle_deg)).as_dict())
     return result, findings, (run.path, tare_run.path)
 
 

@@ -21,6 +21,7 @@ from tunnelid.aero.static import (
 from tunnelid.errors import CampaignError, DataError, OptionError
 from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.provenance import describe_inputs
+from tunnelid.pipelines._flow import FLOW_COLUMNS, run_flow_conditions
 from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
 
@@ -106,6 +107,23 @@ def _angle(campaign: Campaign, info: RunInfo, run) -> np.ndarray | None:
     return pitch if campaign.pitch_is_total_angle else math.radians(info.mean_angle_deg) + pitch
 
 
+def _with_flow_conditions(campaign: Campaign, table: pd.DataFrame) -> pd.DataFrame:
+    """Add the flow columns; with ``[tunnel] maskell_theta``, divide the coefficients (and their
+    errors) by Maskell's q_c/q, computed from each row's uncorrected C_D."""
+    flows = [run_flow_conditions(campaign, wind_speed=row.wind_speed_m_s, angle_rad=math.radians(row.mean_angle_deg),
+                                 drag_coefficient=row.CD)
+             for row in table[["wind_speed_m_s", "mean_angle_deg", "CD"]].itertuples(index=False)]
+    table = table.copy()
+    for column in FLOW_COLUMNS:
+        if column not in table.columns:
+            table[column] = [getattr(flow, column) for flow in flows]
+    factor = table["maskell_q_factor"].to_numpy(dtype=float)
+    for k in COEFFICIENTS:
+        table[k] = table[k] / factor
+        table[f"{k}_se"] = table[f"{k}_se"] / factor
+    return table
+
+
 def _slopes_frame(rows: pd.DataFrame, options: StaticOptions, source: str) -> pd.DataFrame:
     fit = fit_static_slopes(np.radians(rows["mean_angle_deg"].to_numpy(dtype=float)),
                             {k: rows[k].to_numpy(dtype=float) for k in COEFFICIENTS},
@@ -184,6 +202,7 @@ def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None) ->
         except DataError as error:
             raise DataError(str(error), file=str(run_.path), run=info.run_id) from None
     table = pd.DataFrame(rows)
+    table = _with_flow_conditions(campaign, table)
     slope_frames = []
     fixed = table[table["kind"] == "fixed"]
     if fixed["mean_angle_deg"].round(9).nunique() >= 2:

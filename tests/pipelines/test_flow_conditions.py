@@ -1,0 +1,97 @@
+"""Flow conditions in the tunnel tables: Reynolds number, blockage ratio, Maskell's correction;
+and wind-off zeros for static runs."""
+
+import math
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tunnelid.aero.flow import air_viscosity, frontal_height, maskell_factor
+from tunnelid.errors import CampaignError
+from tunnelid.pipelines import static
+from tunnelid.synth.static import StaticCampaignSpec, write_static_campaign
+
+SPEC = StaticCampaignSpec(angles_deg=(-3.0, 0.0, 3.0), duration=8.0, sweep_range_deg=None, seed=8)
+
+
+@pytest.fixture(scope="module")
+def static_campaign(tmp_path_factory):
+    return write_static_campaign(tmp_path_factory.mktemp("static") / "c", SPEC)
+
+
+def test_sutherland_viscosity_of_air():
+    assert air_viscosity(0.0) == pytest.approx(1.716e-5, rel=1e-12)
+    assert air_viscosity(20.0) == pytest.approx(1.813e-5, rel=2e-3)   # White 2006, Table A-2: 1.80e-5..1.82e-5
+    assert air_viscosity(100.0) == pytest.approx(2.17e-5, rel=5e-3)
+
+
+def _with_tunnel(source, target, tunnel):
+    shutil.copytree(source, target)
+    text = (target / "campaign.toml").read_text()
+    text = text.replace("[air]\n", "[air]\nviscosity_pa_s = 1.8e-05\n").replace("[model]\n", "[model]\ndepth_m = 0.05\n")
+    (target / "campaign.toml").write_text(text + "\n[tunnel]\n" + tunnel)
+    return target
+
+
+def test_static_table_reports_reynolds_blockage_and_applies_maskell(static_campaign, tmp_path):
+    plain = static.run(static_campaign).coefficients
+    assert (plain["maskell_q_factor"] == 1.0).all() and plain["blockage_ratio"].isna().all()
+    folder = _with_tunnel(static_campaign, tmp_path / "c", "width_m = 2.0\nheight_m = 1.5\nmaskell_theta = 2.5\n")
+    corrected = static.run(folder).coefficients
+    chord, span, area = SPEC.chord, SPEC.span, 3.0
+    factor = 1 + 2.5 * plain["CD"] * chord * span / area
+    np.testing.assert_allclose(corrected["maskell_q_factor"], factor, rtol=1e-12)
+    for k in ("CD", "CL", "CM", "CD_se"):
+        np.testing.assert_allclose(corrected[k], plain[k] / factor, rtol=1e-12)
+    np.testing.assert_allclose(corrected["reynolds_number"],
+                               SPEC.air_density * corrected["wind_speed_m_s"] * chord / 1.8e-5, rtol=1e-12)
+    alpha = np.radians(corrected["mean_angle_deg"])
+    np.testing.assert_allclose(corrected["blockage_ratio"],
+                               (0.05 * np.cos(alpha) + chord * np.abs(np.sin(alpha))) * span / area, rtol=1e-12)
+    assert list(corrected.columns[:9]) == ["run_id", "mean_angle_deg", "wind_speed_m_s", "CD", "CL", "CM",
+                                           "CD_se", "CL_se", "CM_se"]
+
+
+def test_maskell_without_a_cross_section_is_refused(static_campaign, tmp_path):
+    folder = _with_tunnel(static_campaign, tmp_path / "c", "maskell_theta = 2.5\n")
+    with pytest.raises(CampaignError, match=r"\[tunnel\] maskell_theta needs the test section"):
+        static.run(folder)
+
+
+def test_frontal_height_and_maskell_factor():
+    assert frontal_height(0.45, 0.05, 0.0) == pytest.approx(0.05)
+    assert frontal_height(0.45, 0.05, math.pi / 2) == pytest.approx(0.45)
+    assert maskell_factor(1.0, 0.5, 1.0, 2.0, 2.5) == pytest.approx(1.625)
+
+
+def test_static_run_with_wind_off_zeros_before_and_after(static_campaign, tmp_path):
+    """Offsets on the balance columns, drifting linearly, with zero records around the run: the
+    coefficients are those of the clean run (to the last digits the CSV keeps)."""
+    folder = tmp_path / "z"
+    shutil.copytree(static_campaign, folder)
+    runs = pd.read_csv(folder / "runs.csv", dtype=str, keep_default_na=False)
+    target = runs.loc[1]
+    frame = pd.read_csv(folder / target["file"])
+    loads = [c for c in frame.columns if c.startswith(("Fz", "Fx", "My"))]
+    start = {c: 3.0 + i for i, c in enumerate(loads)}
+    end = {c: start[c] + 0.05 * (-1) ** i for i, c in enumerate(loads)}
+    fraction = np.arange(len(frame)) / (len(frame) - 1)
+    for c in loads:
+        frame[c] = frame[c] + start[c] + (end[c] - start[c]) * fraction
+    frame.to_csv(folder / target["file"], index=False, float_format="%.12g")
+    rows = runs.to_dict("records")
+    for name, values in (("Z_before", start), ("Z_after", end)):
+        zero = pd.read_csv(folder / target["file"]).iloc[:50].copy()
+        for c in loads:
+            zero[c] = values[c]
+        zero.to_csv(folder / f"data/{name}.csv", index=False)
+        rows.append({"run_id": name, "kind": "zero", "file": f"data/{name}.csv"})
+    rows[1]["zero_run"], rows[1]["zero_run_after"] = "Z_before", "Z_after"
+    pd.DataFrame(rows).fillna("").to_csv(folder / "runs.csv", index=False)
+    clean = static.run(static_campaign).coefficients.set_index("run_id")
+    zeroed = static.run(folder).coefficients.set_index("run_id")
+    run_id = target["run_id"]
+    for k in ("CD", "CL", "CM"):
+        assert zeroed.loc[run_id, k] == pytest.approx(clean.loc[run_id, k], rel=1e-6, abs=1e-7)
