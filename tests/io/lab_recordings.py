@@ -138,7 +138,10 @@ def volts_campaign(engineering: Path, folder: Path, fmt: str, *, scaled_tdms: bo
     Each run gets a zero record before and after (wind-off balances, constant volts, drifting by
     ``drift_scale`` x ZERO_DRIFT); the run's volts drift linearly between the two.
     """
-    import tomllib
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
 
     settings = tomllib.loads((engineering / "campaign.toml").read_text())
     runs = pd.read_csv(engineering / "runs.csv", dtype=str, keep_default_na=False)
