@@ -95,3 +95,36 @@ def test_static_run_with_wind_off_zeros_before_and_after(static_campaign, tmp_pa
     run_id = target["run_id"]
     for k in ("CD", "CL", "CM"):
         assert zeroed.loc[run_id, k] == pytest.approx(clean.loc[run_id, k], rel=1e-6, abs=1e-7)
+
+
+def test_static_run_with_zero_segments_of_its_own_record(static_campaign, tmp_path):
+    """The first and last second of the record are wind-off zeros (runs.csv zero_before_s,
+    zero_after_s): they are subtracted with linear drift and left out of the run, which gives the
+    coefficients of the same record without those seconds and without offsets."""
+    clean, zeroed = tmp_path / "clean", tmp_path / "zeroed"
+    shutil.copytree(static_campaign, clean)
+    shutil.copytree(static_campaign, zeroed)
+    runs = pd.read_csv(static_campaign / "runs.csv", dtype=str, keep_default_na=False)
+    target = runs.loc[2]
+    frame = pd.read_csv(static_campaign / target["file"])
+    time = frame["time_ms"].to_numpy() * 1e-3  # the virtual lab records ms
+    time = time - time[0]
+    duration = time[-1]
+    before, after = time < 1.0, time > duration - 1.0
+    frame[~(before | after)].to_csv(clean / target["file"], index=False, float_format="%.12g")
+    loads = [c for c in frame.columns if c.startswith(("Fz", "Fx", "My"))]
+    fraction = (time - time[0]) / (time[-1] - time[0])
+    for i, c in enumerate(loads):
+        offset = 2.0 + i + 0.03 * (-1) ** i * fraction
+        values = frame[c].to_numpy() + offset
+        values[before | after] = offset[before | after]
+        frame[c] = values
+    frame.to_csv(zeroed / target["file"], index=False, float_format="%.12g")
+    runs.loc[2, "zero_before_s"] = "1.0"
+    runs.loc[2, "zero_after_s"] = "1.0"
+    runs.fillna("").to_csv(zeroed / "runs.csv", index=False)
+    want = static.run(clean).coefficients.set_index("run_id").loc[target["run_id"]]
+    got = static.run(zeroed).coefficients.set_index("run_id").loc[target["run_id"]]
+    assert got["samples"] == want["samples"]
+    for k in ("CD", "CL", "CM"):  # the drift is linear: interpolated between the segments' mid-times, exactly
+        assert got[k] == pytest.approx(want[k], rel=1e-9, abs=1e-10)

@@ -39,7 +39,8 @@ __all__ = ["read_campaign", "load_run", "read_raw_columns", "air_density_dry"]
 #: Specific gas constant of dry air [J/(kg K)] (ISO 2533).
 GAS_CONSTANT_DRY_AIR = 287.05
 _RUN_COLUMNS = ("run_id", "kind", "file", "dof", "frequency_hz", "amplitude", "mean_angle_deg",
-                "wind_speed_m_s", "tare_run", "decay_run", "sweep", "zero_run", "zero_run_after")
+                "wind_speed_m_s", "tare_run", "decay_run", "sweep", "zero_run", "zero_run_after",
+                "zero_before_s", "zero_after_s")
 _NUMERIC_RUN_COLUMNS = ("frequency_hz", "amplitude", "mean_angle_deg", "wind_speed_m_s")
 _RAW_SUFFIXES = recordings.RAW_SUFFIXES
 
@@ -245,10 +246,25 @@ def _parse_runs(root: Path) -> tuple[RunInfo, ...]:
             tare_run=_optional_text(row.get("tare_run", "")), decay_run=_optional_text(row.get("decay_run", "")),
             sweep=sweep, extra=extra, zero_run=_optional_text(row.get("zero_run", "")),
             zero_run_after=_optional_text(row.get("zero_run_after", "")),
+            **_zero_segments(row, path, line),
         ))
     if not runs:
         raise CampaignError("lists no runs", file=str(path))
     return tuple(runs)
+
+
+def _zero_segments(row: dict, path: Path, line: int) -> dict:
+    """runs.csv ``zero_before_s`` / ``zero_after_s``: wind-off segments of the run's own record [s]."""
+    out = {}
+    for key, other in (("zero_before_s", "zero_run"), ("zero_after_s", "zero_run_after")):
+        value = _parse_number(row.get(key, ""), key, line)
+        if value is not None and not value > 0:
+            raise CampaignError(f"{key} must be a positive duration in s, got {value:g}", file=str(path), line=line,
+                                column=key)
+        if value is not None and _optional_text(row.get(other, "")):
+            raise CampaignError(f"give {key} or {other}, not both", file=str(path), line=line, column=key)
+        out[key] = value
+    return out
 
 
 def read_campaign(path) -> Campaign:
@@ -390,7 +406,12 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
         time_raw = raw[time_spec.columns[0]]
     _remove_delays(campaign, info, path, raw, wanted, balances, time_raw * time_spec.scale)
     zeroed = inputs if from_balances else [c for name in wanted if name in SPAN_LOADS for c in campaign.channels[name].columns]
-    drift_raw = _subtract_zeros(campaign, info, raw, zeroed, time_raw * time_spec.scale)
+    segments = {}
+    if info.zero_before_s is not None or info.zero_after_s is not None:  # trimmed whatever is read
+        segments, keep = _zero_segment_means(info, path, raw, zeroed, time_raw * time_spec.scale)
+        raw = {column: values[keep] for column, values in raw.items()}
+        time_raw = time_raw[keep]
+    drift_raw = _subtract_zeros(campaign, info, raw, zeroed, time_raw * time_spec.scale, segments)
     signals_si = {}
     for name in wanted:
         if name in from_balances:
@@ -494,11 +515,31 @@ def _remove_delays(campaign: Campaign, info: RunInfo, path: Path, raw: dict, wan
         raw[column] = lab.remove_delay(raw[column], rate, delay)
 
 
-def _subtract_zeros(campaign: Campaign, info: RunInfo, raw: dict, columns, time) -> dict:
-    """Subtract the zero records named by zero_run / zero_run_after, in place; the drift per column."""
-    if not columns or (info.zero_run is None and info.zero_run_after is None):
-        return {}
+def _zero_segment_means(info: RunInfo, path: Path, raw: dict, columns, time):
+    """Zero means over the record's wind-off start / end segments, and the samples to keep (the rest)."""
+    keep = np.ones(len(time), dtype=bool)
     means = {}
+    for key, seconds, part in (("zero_run", info.zero_before_s, time < time[0] + (info.zero_before_s or 0)),
+                               ("zero_run_after", info.zero_after_s, time > time[-1] - (info.zero_after_s or 0))):
+        if seconds is None:
+            continue
+        if part.sum() < 2:
+            raise DataError(f"the zero segment of {seconds:g} s holds fewer than two samples", file=str(path),
+                            run=info.run_id)
+        means[key] = lab.zero_means({column: raw[column][part] for column in dict.fromkeys(columns)})
+        means[key + "_time"] = float(np.mean(time[part]))
+        keep &= ~part
+    if keep.sum() < 2:
+        raise DataError("the zero segments leave no record to reduce", file=str(path), run=info.run_id)
+    return means, keep
+
+
+def _subtract_zeros(campaign: Campaign, info: RunInfo, raw: dict, columns, time, segments=None) -> dict:
+    """Subtract the zero records (zero_run / zero_run_after, or the record's own zero segments),
+    in place; the drift per column."""
+    means = dict(segments or {})
+    if not columns or (info.zero_run is None and info.zero_run_after is None and not means):
+        return {}
     for key in ("zero_run", "zero_run_after"):
         name = getattr(info, key)
         if name is None:
@@ -517,10 +558,11 @@ def _subtract_zeros(campaign: Campaign, info: RunInfo, raw: dict, columns, time)
                 raise DataError("the zero record has empty, NaN or infinite cells", file=str(zero_path), run=name,
                                 column=column)
         means[key] = lab.zero_means(values)
-    offsets = lab.zero_offsets(means.get("zero_run"), means.get("zero_run_after"), time)
+    offsets = lab.zero_offsets(means.get("zero_run"), means.get("zero_run_after"), time,
+                               t_before=means.get("zero_run_time"), t_after=means.get("zero_run_after_time"))
     for column in dict.fromkeys(columns):
         raw[column] = raw[column] - offsets[column]
-    if len(means) < 2:
+    if "zero_run" not in means or "zero_run_after" not in means:
         return {}
     return {c: means["zero_run_after"][c] - means["zero_run"][c] for c in dict.fromkeys(columns)}
 

@@ -7,7 +7,9 @@ them to canonical signals, in this order:
    x_rec(t) = x(t - d) gives x(t) = x_rec(t + d), a fractional shift applied as a phase ramp
    e^{+i 2 pi f d} on the FFT of the record (with the straight line through its end points taken
    out first and its padding doubled, so that the circular shift wraps nothing);
-2. wind-off zeros (runs.csv ``zero_run`` / ``zero_run_after``) are subtracted from every raw
+2. wind-off zeros (runs.csv ``zero_run`` / ``zero_run_after``, or ``zero_before_s`` /
+   ``zero_after_s``: segments at the start / end of the run's own record, which are then left
+   out of the run) are subtracted from every raw
    balance input (or, without balances, from every load column), drifting linearly in time from
    the first zero's mean at the run's first sample to the second's at its last;
 3. each balance's zeroed inputs are calibrated and its loads moved to the model's reference point
@@ -136,7 +138,8 @@ def zero_means(values: dict) -> dict:
     return {column: float(np.mean(x)) for column, x in values.items()}
 
 
-def zero_offsets(before: dict | None, after: dict | None, time: np.ndarray) -> dict:
+def zero_offsets(before: dict | None, after: dict | None, time: np.ndarray, *, t_before: float | None = None,
+                 t_after: float | None = None) -> dict:
     """The zero of every channel at every sample: constant, or drifting linearly from before to after.
 
     Parameters
@@ -145,6 +148,9 @@ def zero_offsets(before: dict | None, after: dict | None, time: np.ndarray) -> d
         Zero means of each channel before and after the run (either may be None).
     time : ndarray
         The run's time. [s]
+    t_before, t_after : float, optional
+        When the two zeros hold (default: the run's first and last sample; a zero segment of the
+        record itself holds at its mid-time). [s]
 
     Returns
     -------
@@ -155,7 +161,9 @@ def zero_offsets(before: dict | None, after: dict | None, time: np.ndarray) -> d
         return {}
     if before is None or after is None:
         return dict(before if before is not None else after)
-    fraction = (time - time[0]) / (time[-1] - time[0])
+    start = time[0] if t_before is None else t_before
+    end = time[-1] if t_after is None else t_after
+    fraction = (time - start) / (end - start)
     return {column: before[column] + (after[column] - before[column]) * fraction for column in before}
 
 
@@ -207,6 +215,9 @@ def check_drift(info: RunInfo, loads: dict, drift: dict, path) -> None:
             continue
         rms = float(np.sqrt(np.mean(loads[name] ** 2)))
         if abs(drift[name]) > rms:
+            before = f"zero_run '{info.zero_run}'" if info.zero_run else f"the first {info.zero_before_s:g} s"
+            after = (f"zero_run_after '{info.zero_run_after}'" if info.zero_run_after
+                     else f"the last {info.zero_after_s:g} s")
             raise DataError(f"the zeros drift more than the signal: {name} zero moves by {abs(drift[name]):.4g} "
-                            f"between zero_run '{info.zero_run}' and zero_run_after '{info.zero_run_after}', "
+                            f"between {before} and {after}, "
                             f"the zeroed {name} has an RMS of {rms:.4g} (SI)", file=str(path), run=info.run_id)

@@ -129,6 +129,9 @@ class RunInfo:
     extra: Mapping[str, object] = field(default_factory=dict)
     zero_run: str | None = None
     zero_run_after: str | None = None
+    #: Wind-off zero segments at the start / end of the run's own record [s] (instead of zero runs).
+    zero_before_s: float | None = None
+    zero_after_s: float | None = None
 
 
 @dataclass(frozen=True)
