@@ -251,3 +251,22 @@ def test_balance_loads_helper_round_trip():
     moved = bal.transfer_to_reference(readings, POSITIONS["left"])
     np.testing.assert_allclose(moved[[0, 2, 4]], [[1, 2], [3, -1], [-0.5, 0.2]], rtol=1e-14)
     assert math.isclose(float(moved[1, 0]), 0.3 * 3 + 0.5)
+
+
+def test_declared_format_wins_over_the_suffix(tiny, tmp_path):
+    """A LabVIEW file saved as .dat: runs.csv ``format = tdms`` says what it is."""
+    volts = volts_campaign(tiny, tmp_path / "tdms", "tdms")
+    runs = pd.read_csv(volts / "runs.csv", dtype=str, keep_default_na=False)
+    for index, row in runs.iterrows():
+        new = row["file"].replace(".tdms", ".dat")
+        (volts / row["file"]).rename(volts / new)
+        runs.loc[index, "file"] = new
+    runs["format"] = "tdms"
+    runs.to_csv(volts / "runs.csv", index=False)
+    a = flutter.run(volts_campaign(tiny, tmp_path / "ref", "tdms")).to_frame()
+    b = flutter.run(volts).to_frame()
+    pd.testing.assert_frame_equal(a, b)
+    runs["format"] = "xls"
+    runs.to_csv(volts / "runs.csv", index=False)
+    with pytest.raises(CampaignError, match=r"column 'format', line 2: unknown recording format 'xls'"):
+        read_campaign(volts)

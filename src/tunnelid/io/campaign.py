@@ -40,7 +40,7 @@ __all__ = ["read_campaign", "load_run", "read_raw_columns", "air_density_dry"]
 GAS_CONSTANT_DRY_AIR = 287.05
 _RUN_COLUMNS = ("run_id", "kind", "file", "dof", "frequency_hz", "amplitude", "mean_angle_deg",
                 "wind_speed_m_s", "tare_run", "decay_run", "sweep", "zero_run", "zero_run_after",
-                "zero_before_s", "zero_after_s")
+                "zero_before_s", "zero_after_s", "format")
 _NUMERIC_RUN_COLUMNS = ("frequency_hz", "amplitude", "mean_angle_deg", "wind_speed_m_s")
 _RAW_SUFFIXES = recordings.RAW_SUFFIXES
 
@@ -224,7 +224,11 @@ def _parse_runs(root: Path) -> tuple[RunInfo, ...]:
         if not file:
             raise CampaignError("empty file", file=str(path), line=line, column="file")
         raw = root / file
-        if raw.suffix.lower() not in _RAW_SUFFIXES:
+        file_format = _optional_text(row.get("format", ""))
+        if file_format is not None and file_format not in recordings.FORMATS:
+            raise CampaignError(f"unknown recording format '{file_format}'; known: {', '.join(recordings.FORMATS)}",
+                                file=str(path), line=line, column="format")
+        if file_format is None and raw.suffix.lower() not in _RAW_SUFFIXES:
             raise CampaignError(f"raw file '{file}' is of no known recording format (suffixes: "
                                 f"{', '.join(_RAW_SUFFIXES)})", file=str(path), line=line, column="file")
         if not raw.is_file():
@@ -246,7 +250,7 @@ def _parse_runs(root: Path) -> tuple[RunInfo, ...]:
             tare_run=_optional_text(row.get("tare_run", "")), decay_run=_optional_text(row.get("decay_run", "")),
             sweep=sweep, extra=extra, zero_run=_optional_text(row.get("zero_run", "")),
             zero_run_after=_optional_text(row.get("zero_run_after", "")),
-            **_zero_segments(row, path, line),
+            **_zero_segments(row, path, line), file_format=file_format,
         ))
     if not runs:
         raise CampaignError("lists no runs", file=str(path))
@@ -311,7 +315,7 @@ def read_campaign(path) -> Campaign:
 
 
 # ----------------------------------------------------------------------------- raw files
-def read_raw_columns(path: Path, columns) -> dict[str, np.ndarray]:
+def read_raw_columns(path: Path, columns, *, file_format: str | None = None) -> dict[str, np.ndarray]:
     """Read the named columns (channels) of a raw file as float arrays, through the reader registry.
 
     The reader is chosen by the file's suffix (:mod:`tunnelid.io.recordings`): CSV, Parquet, TDMS,
@@ -324,13 +328,15 @@ def read_raw_columns(path: Path, columns) -> dict[str, np.ndarray]:
         The raw file.
     columns : iterable of str
         Column or channel names to read (duplicates are read once).
+    file_format : str, optional
+        A declared format name (runs.csv ``format``) that wins over the suffix.
 
     Returns
     -------
     dict of str to ndarray
         Column name -> float array, in the file's units.
     """
-    return recordings.read_columns(Path(path), columns)
+    return recordings.read_columns(Path(path), columns, file_format)
 
 
 def _first_bad_line(values: np.ndarray) -> int:
@@ -396,7 +402,7 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
                             line=_first_bad_line(bad))
     time_spec = campaign.channels["time"]
     if time_spec.waveform is not None:
-        time_raw = recordings.waveform_time(path, time_spec.waveform)
+        time_raw = recordings.waveform_time(path, time_spec.waveform, info.file_format)
         lengths = {len(values) for values in raw.values()}
         if lengths and lengths != {len(time_raw)}:
             raise DataError(f"the waveform time base of '{time_spec.waveform}' has {len(time_raw)} samples, the "
@@ -471,7 +477,7 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
 def _read_run_columns(campaign: Campaign, info: RunInfo, path: Path, columns, wanted, balances) -> dict:
     """read_raw_columns with the error naming the run and the channel or balance input at fault."""
     try:
-        return read_raw_columns(path, columns)
+        return read_raw_columns(path, columns, file_format=info.file_format)
     except ChannelError as error:
         message = str(error).split(": ", 1)[-1]
         owner = next((f"channel '{n}'" for n in wanted if n in campaign.channels

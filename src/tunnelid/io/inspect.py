@@ -83,7 +83,7 @@ def run_table(campaign: Campaign) -> pd.DataFrame:
     tunnel = "wind_speed" in campaign.channels
     for info in campaign.runs:
         path = campaign.root / info.file
-        reader = recordings.reader_for(path)
+        reader = recordings.reader_for(path, info.file_format)
         signals = ("wind_speed",) if tunnel and info.kind != "hil" else ()
         run = load_run(campaign, info, signals=signals, allow_missing=info.kind == "hil")
         time = run.time
@@ -92,7 +92,7 @@ def run_table(campaign: Campaign) -> pd.DataFrame:
             speed = run.signal("wind_speed")
             off_start, off_end = _wind_off_stretch(speed, time, False), _wind_off_stretch(speed, time, True)
         rows.append({"run_id": info.run_id, "kind": info.kind, "file": info.file, "format": reader.FORMAT,
-                     "channels": len(recordings.list_channels(path)), "samples": len(time),
+                     "channels": len(recordings.list_channels(path, info.file_format)), "samples": len(time),
                      "duration_s": float(time[-1] - time[0]), "rate_hz": run.sample_rate_hz,
                      "zero_run": info.zero_run or "", "zero_run_after": info.zero_run_after or "",
                      "wind_off_start_s": off_start, "wind_off_end_s": off_end})

@@ -132,6 +132,8 @@ class RunInfo:
     #: Wind-off zero segments at the start / end of the run's own record [s] (instead of zero runs).
     zero_before_s: float | None = None
     zero_after_s: float | None = None
+    #: Declared recording format of ``file`` (runs.csv ``format``); None: from the file's suffix.
+    file_format: str | None = None
 
 
 @dataclass(frozen=True)
