@@ -1,8 +1,9 @@
 """Flow conditions of a run: viscosity of air, Reynolds number, blockage ratio, Maskell's correction.
 
-- Dynamic viscosity of air by Sutherland's law, mu = mu_ref (T/T_ref)^{3/2} (T_ref + S)/(T + S),
-  mu_ref = 1.716e-5 Pa s, T_ref = 273.15 K, S = 110.4 K (White, *Viscous Fluid Flow*, 3rd ed.,
-  2006, Eq. 1-36 and Table 1-2; within 2 % from 170 K to 1900 K).
+- Dynamic viscosity of air by Sutherland's law, mu = mu_ref (T/T_ref)^{3/2} (T_ref + S)/(T + S)
+  (White, *Viscous Fluid Flow*, 3rd ed., 2006, Eq. 1-36), mu_ref = 1.716e-5 Pa s at
+  T_ref = 273.15 K (White's Table 1-2) and S = 110.4 K (the U.S. Standard Atmosphere 1976 value;
+  White's table rounds it to 111 K).
 - Reynolds number on the deck width, Re = rho U B / mu.
 - Blockage ratio: the model's frontal area over the tunnel's cross-section, h L / C, with the
   frontal height of a section of width B and depth D at an angle alpha, h = D |cos alpha| + B |sin alpha|.
@@ -27,7 +28,7 @@ __all__ = ["SUTHERLAND_MU_REF", "SUTHERLAND_T_REF", "SUTHERLAND_S", "air_viscosi
 
 SUTHERLAND_MU_REF = 1.716e-5   # Pa s (White 2006, Table 1-2, air)
 SUTHERLAND_T_REF = 273.15      # K
-SUTHERLAND_S = 110.4           # K
+SUTHERLAND_S = 110.4           # K (U.S. Standard Atmosphere 1976)
 
 
 def air_viscosity(temperature_c: float) -> float:
