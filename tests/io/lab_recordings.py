@@ -132,11 +132,12 @@ ZERO_DRIFT = {"left": np.array([0.002, 0.0, -0.003, 0.001, 0.004, 0.0]),
 
 
 def volts_campaign(engineering: Path, folder: Path, fmt: str, *, scaled_tdms: bool = True,
-                   zeros: bool = True, drift_scale: float = 0.05) -> Path:
+                   zeros: bool = True, drift_scale: float = 0.05, boxes: tuple | None = None) -> Path:
     """Re-record an engineering-unit virtual-tunnel campaign (LAB_CHANNELS) in volts, format ``fmt``.
 
     Each run gets a zero record before and after (wind-off balances, constant volts, drifting by
-    ``drift_scale`` x ZERO_DRIFT); the run's volts drift linearly between the two.
+    ``drift_scale`` x ZERO_DRIFT); the run's volts drift linearly between the two. ``boxes``
+    (two names) makes the left and right balances carry two boxes of a deck.
     """
     try:
         import tomllib
@@ -151,8 +152,8 @@ def volts_campaign(engineering: Path, folder: Path, fmt: str, *, scaled_tdms: bo
         frame = pd.read_csv(engineering / row["file"])
         n = len(frame)
         sample_rate = 1e3 / float(np.median(np.diff(frame["time_ms"].to_numpy())))
-        motion = {"z_act": frame["z_act"].to_numpy(), "theta_act": frame["theta_act"].to_numpy(),
-                  "y_act": frame["y_act"].to_numpy(), "U_pitot": frame["U_pitot"].to_numpy()}
+        motion = {c: frame[c].to_numpy() for c in frame.columns
+                  if c != "time_ms" and not c.startswith(("Fx_", "Fz_", "My_"))}
         bal = {}
         fraction = np.arange(n) / (n - 1)
         before = {}
@@ -182,13 +183,11 @@ def volts_campaign(engineering: Path, folder: Path, fmt: str, *, scaled_tdms: bo
                 out[key] = zero_id
         rows.append(out)
     name = lambda g, c: channel_name(fmt, g, c)  # noqa: E731
-    channels = {
-        "time": {"waveform": name("Motion", "z_act")} if fmt == "tdms" else {"column": name("Time", "t"), "unit": "s"},
-        "wind_speed": {"column": name("Motion", "U_pitot"), "unit": "m/s"},
-        "heave": {"column": name("Motion", "z_act"), "unit": "mm", "sign": -1},
-        "pitch": {"column": name("Motion", "theta_act"), "unit": "deg", "sign": -1},
-        "sway": {"column": name("Motion", "y_act"), "unit": "mm"},
-    }
+    kept = {signal: spec for signal, spec in settings["channels"].items()
+            if signal not in ("time", "lift", "drag", "moment")}
+    first = kept.get("heave", kept.get("pitch", next(iter(kept.values()))))["column"]
+    channels = {"time": {"waveform": name("Motion", first)} if fmt == "tdms" else {"column": name("Time", "t"), "unit": "s"}}
+    channels.update({signal: {**spec, "column": name("Motion", spec["column"])} for signal, spec in kept.items()})
     document = {k: v for k, v in settings.items() if k != "channels"}
     document["channels"] = channels
     text = dumps_toml(document)
@@ -197,6 +196,8 @@ def volts_campaign(engineering: Path, folder: Path, fmt: str, *, scaled_tdms: bo
         inputs = ", ".join(f'"{name("Bal", f"{letter}{k + 1}")}"' for k in range(6))
         text += (f'\n[[balances]]\nname = "{side}"\ninputs = [{inputs}]\ninput_unit = "V"\n'
                  f"calibration = [\n  {matrix}\n]\nposition_m = {POSITIONS[side]!r}\n")
+        if boxes:
+            text += f'box = "{boxes[0] if side == "left" else boxes[1]}"\n'
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "campaign.toml").write_text(text, encoding="utf-8")
     table = pd.DataFrame(rows).fillna("")

@@ -270,3 +270,24 @@ def test_declared_format_wins_over_the_suffix(tiny, tmp_path):
     runs.to_csv(volts / "runs.csv", index=False)
     with pytest.raises(CampaignError, match=r"column 'format', line 2: unknown recording format 'xls'"):
         read_campaign(volts)
+
+
+def test_static_coefficients_per_box_add_up_to_the_deck(tmp_path):
+    """Two boxes on the two balances of a static campaign in volts: the boxes' C_D, C_L, C_M add
+    up to the deck's, which are those of the engineering-unit campaign."""
+    from tunnelid.io.lab import select_box
+    from tunnelid.pipelines import static
+    from tunnelid.synth.static import StaticCampaignSpec, write_static_campaign
+
+    spec = StaticCampaignSpec(angles_deg=(-2.0, 0.0, 2.0), duration=6.0, sweep_range_deg=None, seed=12)
+    engineering = write_static_campaign(tmp_path / "eng", spec)
+    volts = read_campaign(volts_campaign(engineering, tmp_path / "tdms", "tdms", boxes=("upwind", "downwind")))
+    deck = static.run(volts).coefficients.set_index("run_id")
+    truth = static.run(engineering).coefficients.set_index("run_id")
+    parts = [static.run(select_box(volts, box)).coefficients.set_index("run_id") for box in ("upwind", "downwind")]
+    for k in ("CD", "CL", "CM"):
+        np.testing.assert_allclose(deck[k], truth.loc[deck.index, k], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(parts[0][k] + parts[1][k], deck[k], rtol=1e-9, atol=1e-12)
+        assert (parts[0][k] - deck[k]).abs().max() > 1e-3 * deck[k].abs().max()  # the boxes differ from the deck
+    with pytest.raises(CampaignError, match="no balance of box 'middle'"):
+        select_box(volts, "middle")
