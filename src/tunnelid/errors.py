@@ -75,6 +75,7 @@ class InputError(TunnelidError, ValueError):
 
     def __init__(self, message: str, *, file=None, run=None, column=None, line=None, channel=None):
         self.file, self.run, self.column, self.line, self.channel = file, run, column, line, channel
+        self.message = message  # without the location, for a caller that re-raises with more of it
         loc = where(file=file, run=run, column=column, line=line, channel=channel)
         super().__init__(f"{loc}: {message}" if loc else message)
 

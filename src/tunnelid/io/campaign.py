@@ -7,19 +7,18 @@ and the raw-file formats: what leaves it is canonical (SI, tunnel axes, loads pe
 
 from __future__ import annotations
 
+import csv
+import io
 import math
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-try:  # Python 3.11+
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
-
 from tunnelid.errors import CampaignError, ChannelError, DataError
 from tunnelid.io.units import UNIT_FACTORS, to_si_factor
+from tunnelid.io.validate import decode_error_message, number, read_text, read_toml
 from tunnelid.records.campaign import (
     CANONICAL_SIGNALS,
     DOFS,
@@ -28,8 +27,12 @@ from tunnelid.records.campaign import (
     Campaign,
     ChannelSpec,
     ModelGeometry,
+    QuasiSteadyTable,
     Run,
     RunInfo,
+    ScalingTable,
+    TurbulenceTable,
+    VivTable,
 )
 
 __all__ = ["read_campaign", "load_run", "read_raw_columns", "air_density_dry"]
@@ -61,97 +64,139 @@ def air_density_dry(*, temperature_c: float, pressure_pa: float) -> float:
 
 
 # ----------------------------------------------------------------------------- campaign.toml
-def _positive(table: dict, key: str, where: str, *, required: bool = False):
-    value = table.get(key)
-    if value is None:
-        if required:
-            raise CampaignError(f"{where} has no '{key}'", file="campaign.toml")
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise CampaignError(f"{where} '{key}' must be a positive number, got {value!r}", file="campaign.toml")
-    return float(value)
-
-
-def _parse_model(settings: dict) -> ModelGeometry | None:
+def _parse_model(settings: dict, file: str) -> ModelGeometry | None:
     table = settings.get("model")
     if table is None:
         return None
     if not isinstance(table, dict):
-        raise CampaignError("[model] must be a table", file="campaign.toml")
+        raise CampaignError("[model] must be a table", file=file)
     keys = ("chord_m", "span_m", "depth_m", "mass_kg_per_m", "inertia_kg_m2_per_m")
     unknown = sorted(set(table) - set(keys))
     if unknown:
         raise CampaignError(f"[model] has unknown key(s) {', '.join(unknown)}; expected {', '.join(keys)}",
-                            file="campaign.toml")
-    return ModelGeometry(**{key: _positive(table, key, "[model]") for key in keys})
+                            file=file)
+    return ModelGeometry(**{key: number(table, key, "[model]", file=file, required=False, positive=True,
+                                        error_type=CampaignError) for key in keys})
 
 
-def _parse_density(settings: dict) -> float | None:
+#: Plausible air density of a wind tunnel [kg/m^3]: outside it the value is not air (water is
+#: ~1000, i.e. off by ~1000; g/m^3 or g/cm^3 slips give 1200 or 0.0012).
+AIR_DENSITY_RANGE_KG_M3 = (0.5, 2.0)
+
+
+def _parse_density(settings: dict, file: str) -> float | None:
     table = settings.get("air")
     if table is None:
         return None
+    if not isinstance(table, dict):
+        raise CampaignError("[air] must be a table", file=file)
+    low, high = AIR_DENSITY_RANGE_KG_M3
     if "density_kg_m3" in table:
         if "temperature_c" in table or "pressure_pa" in table:
             raise CampaignError("[air] gives density_kg_m3 and temperature/pressure: give one or the other",
-                                file="campaign.toml")
-        return _positive(table, "density_kg_m3", "[air]")
-    if "temperature_c" in table or "pressure_pa" in table:
-        pressure = _positive(table, "pressure_pa", "[air]", required=True)
-        temperature = table.get("temperature_c")
-        if isinstance(temperature, bool) or not isinstance(temperature, (int, float)) or not -60 < temperature < 80:
-            raise CampaignError(f"[air] 'temperature_c' must be a temperature in °C, got {temperature!r}",
-                                file="campaign.toml")
-        return air_density_dry(temperature_c=float(temperature), pressure_pa=pressure)
-    return None
+                                file=file)
+        density = number(table, "density_kg_m3", "[air]", file=file, positive=True, error_type=CampaignError)
+    elif "temperature_c" in table or "pressure_pa" in table:
+        pressure = number(table, "pressure_pa", "[air]", file=file, positive=True, error_type=CampaignError)
+        temperature = number(table, "temperature_c", "[air]", file=file, minimum=-60.0, maximum=80.0,
+                             error_type=CampaignError)
+        density = air_density_dry(temperature_c=temperature, pressure_pa=pressure)
+    else:
+        return None
+    if not low <= density <= high:
+        raise CampaignError(f"[air] density {density:.4g} kg/m^3 is not air (expected {low:g}-{high:g} kg/m^3, "
+                            "about 1.2; check the unit, or pressure_pa in Pa)", file=file)
+    return density
 
 
-def _parse_channels(settings: dict) -> dict[str, ChannelSpec]:
+def _parse_quasi_steady(settings: dict, file: str) -> QuasiSteadyTable | None:
+    table = settings.get("quasi_steady")
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise CampaignError("[quasi_steady] must be a table", file=file)
+    keys = [f.name for f in fields(QuasiSteadyTable)]
+    unknown = sorted(set(table) - set(keys))
+    if unknown:
+        raise CampaignError(f"[quasi_steady] has unknown key(s) {', '.join(unknown)}; expected {', '.join(keys)}",
+                            file=file)
+    return QuasiSteadyTable(**{key: number(table, key, "[quasi_steady]", file=file, error_type=CampaignError)
+                               for key in keys})
+
+
+def _parse_turbulence(settings: dict, file: str) -> TurbulenceTable | None:
+    table = settings.get("turbulence")
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise CampaignError("[turbulence] must be a table", file=file)
+    return TurbulenceTable(probe_upstream_m=number(table, "probe_upstream_m", "[turbulence]", file=file,
+                                                   required=False, error_type=CampaignError))
+
+
+def _parse_viv(settings: dict, file: str) -> VivTable:
+    table = settings.get("viv", {})
+    if not isinstance(table, dict):
+        raise CampaignError("[viv] must be a table", file=file)
+    choice = table.get("scruton_reference", "depth")
+    if choice not in ("depth", "chord"):
+        raise CampaignError(f"[viv] scruton_reference must be 'depth' or 'chord', got {choice!r}", file=file)
+    return VivTable(scruton_reference=choice)
+
+
+def _parse_scaling(settings: dict, file: str) -> ScalingTable | None:
+    table = settings.get("scaling")
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise CampaignError("[scaling] must be a table", file=file)
+    return ScalingTable(length_scale=number(table, "length_scale", "[scaling]", file=file, required=False,
+                                            positive=True, error_type=CampaignError))
+
+
+def _parse_channels(settings: dict, file: str) -> dict[str, ChannelSpec]:
     table = settings.get("channels", {})
     if not isinstance(table, dict):
-        raise CampaignError("[channels] must be a table", file="campaign.toml")
+        raise CampaignError("[channels] must be a table", file=file)
     channels = {}
     for name, entry in table.items():
         if name not in CANONICAL_SIGNALS:
             raise ChannelError(f"unknown canonical signal; expected one of {', '.join(sorted(CANONICAL_SIGNALS))}",
-                               file="campaign.toml", channel=name)
+                               file=file, channel=name)
         if not isinstance(entry, dict):
-            raise ChannelError("must be a table like { column = \"t\", unit = \"s\" }", file="campaign.toml", channel=name)
+            raise ChannelError("must be a table like { column = \"t\", unit = \"s\" }", file=file, channel=name)
         if ("column" in entry) == ("columns" in entry):
-            raise ChannelError("give exactly one of 'column' or 'columns'", file="campaign.toml", channel=name)
+            raise ChannelError("give exactly one of 'column' or 'columns'", file=file, channel=name)
         columns = entry.get("columns", [entry.get("column")])
         if isinstance(columns, str):
             columns = [columns]
-        if not columns or not all(isinstance(c, str) and c for c in columns):
-            raise ChannelError("column names must be non-empty strings", file="campaign.toml", channel=name)
+        if not isinstance(columns, list) or not columns or not all(isinstance(c, str) and c.strip() for c in columns):
+            raise ChannelError("column names must be non-empty strings", file=file, channel=name)
+        columns = [c.strip() for c in columns]
+        if len(set(columns)) != len(columns):
+            raise ChannelError(f"a column is listed twice in {columns} (it would be summed twice)",
+                               file=file, channel=name)
         if "unit" not in entry:
-            raise ChannelError("has no 'unit'", file="campaign.toml", channel=name)
+            raise ChannelError("has no 'unit'", file=file, channel=name)
         unit = entry["unit"]
+        if not isinstance(unit, str):
+            raise ChannelError(f"'unit' must be a text like \"mm\", got {unit!r}", file=file, channel=name)
         kind = CANONICAL_SIGNALS[name]
         try:
             scale = to_si_factor(unit, kind)
         except KeyError:
             raise ChannelError(f"unknown unit '{unit}'; known units: {', '.join(UNIT_FACTORS)}",
-                               file="campaign.toml", channel=name) from None
+                               file=file, channel=name) from None
         except ValueError as error:
-            raise ChannelError(str(error), file="campaign.toml", channel=name) from None
+            raise ChannelError(str(error), file=file, channel=name) from None
         sign = entry.get("sign", 1)
-        if sign not in (1, -1) or isinstance(sign, bool):
-            raise ChannelError(f"'sign' must be 1 or -1, got {sign!r}", file="campaign.toml", channel=name)
+        if isinstance(sign, bool) or sign not in (1, -1):
+            raise ChannelError(f"'sign' must be 1 or -1, got {sign!r}", file=file, channel=name)
         unknown = sorted(set(entry) - {"column", "columns", "unit", "sign"})
         if unknown:
-            raise ChannelError(f"unknown key(s) {', '.join(unknown)}", file="campaign.toml", channel=name)
+            raise ChannelError(f"unknown key(s) {', '.join(unknown)}", file=file, channel=name)
         channels[name] = ChannelSpec(name=name, columns=tuple(columns), unit=str(unit), sign=float(sign), scale=scale)
     return channels
-
-
-def _read_toml(path: Path) -> dict:
-    if not path.is_file():
-        raise CampaignError("the campaign folder has no campaign.toml", file=str(path))
-    try:
-        with open(path, "rb") as handle:
-            return tomllib.load(handle)
-    except tomllib.TOMLDecodeError as error:
-        raise CampaignError(f"not valid TOML: {error}", file=str(path)) from None
 
 
 # ----------------------------------------------------------------------------- runs.csv
@@ -160,70 +205,128 @@ def _optional_text(value: str) -> str | None:
     return value or None
 
 
-def _parse_number(value: str, column: str, line: int) -> float | None:
+def _parse_number(value: str, column: str, line: int, file: str) -> float | None:
     value = value.strip()
     if not value:
         return None
     try:
         number = float(value)
     except ValueError:
-        raise CampaignError(f"'{value}' is not a number", file="runs.csv", line=line, column=column) from None
+        raise CampaignError(f"'{value}' is not a number", file=file, line=line, column=column) from None
     if not math.isfinite(number):
-        raise CampaignError(f"'{value}' is not a finite number", file="runs.csv", line=line, column=column)
+        raise CampaignError(f"'{value}' is not a finite number", file=file, line=line, column=column)
     return number
+
+
+#: Characters a run_id may not hold: it names output files and figures on every system.
+_BAD_RUN_ID_CHARACTERS = set('/\\:*?"<>|')
+
+
+def _check_run_id(run_id: str, file: str, line: int) -> None:
+    bad = sorted({c for c in run_id if c in _BAD_RUN_ID_CHARACTERS or ord(c) < 32})
+    if bad or run_id in (".", ".."):
+        shown = " ".join(repr(c) for c in bad) or repr(run_id)
+        raise CampaignError(f"run_id '{run_id}' holds {shown}, which cannot be part of a file name",
+                            file=file, line=line, column="run_id")
+
+
+def _delimiter_hint(header_line: str) -> str:
+    for delimiter, name in ((";", "semicolons"), ("\t", "tabs")):
+        if delimiter in header_line and "," not in header_line:
+            return f"; the header is separated by {name}: tunnelid reads comma-separated CSV"
+    return ""
+
+
+def _csv_rows(path: Path, error_type) -> tuple[list[str], list[tuple[int, list[str]]]]:
+    """Header and (line, fields) of a small comma-separated text table, checked field by field."""
+    text = read_text(path, error_type=error_type)
+    rows = []
+    try:
+        reader = csv.reader(io.StringIO(text, newline=""))
+        records = [(reader.line_num, row) for row in reader]
+    except csv.Error as error:
+        raise error_type(f"cannot be read as CSV: {error}", file=str(path)) from None
+    records = [(line, row) for line, row in records if any(field.strip() for field in row)]
+    if not records:
+        raise error_type("is empty (no header line)", file=str(path))
+    header_line, header = records[0][0], [field.strip() for field in records[0][1]]
+    seen = {}
+    for index, name in enumerate(header):
+        if name in seen:
+            raise error_type(f"column '{name}' appears twice in the header (columns {seen[name] + 1} and "
+                             f"{index + 1})", file=str(path), line=header_line, column=name)
+        seen[name] = index
+    for line, row in records[1:]:
+        if len(row) != len(header):
+            what = "truncated or damaged line" if len(row) < len(header) else "a stray delimiter?"
+            raise error_type(f"{len(row)} fields, the header has {len(header)} ({what})",
+                             file=str(path), line=line)
+        rows.append((line, row))
+    return header, rows
 
 
 def _parse_runs(root: Path) -> tuple[RunInfo, ...]:
     path = root / "runs.csv"
+    file = str(path)
     if not path.is_file():
-        raise CampaignError("the campaign folder has no runs.csv", file=str(path))
-    try:
-        table = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
-        raise CampaignError(f"cannot be read as CSV: {error}", file=str(path)) from None
-    table.columns = [str(c).strip() for c in table.columns]
+        raise CampaignError("the campaign folder has no runs.csv", file=file)
+    header, records = _csv_rows(path, CampaignError)
     for column in ("run_id", "kind", "file"):
-        if column not in table.columns:
-            raise CampaignError(f"has no '{column}' column (columns: {', '.join(table.columns)})",
-                                file=str(path), column=column)
+        if column not in header:
+            hint = _delimiter_hint(",".join(header)) if len(header) == 1 else ""
+            raise CampaignError(f"has no '{column}' column (columns: {', '.join(header)}){hint}",
+                                file=file, column=column)
     runs = []
-    for index, row in enumerate(table.to_dict("records")):
-        line = index + 2
+    for line, fields_ in records:
+        row = dict(zip(header, fields_))
         run_id = row["run_id"].strip()
         if not run_id:
-            raise CampaignError("empty run_id", file=str(path), line=line, column="run_id")
+            raise CampaignError("empty run_id", file=file, line=line, column="run_id")
+        _check_run_id(run_id, file, line)
         kind = row["kind"].strip()
         if kind not in RUN_KINDS:
             raise CampaignError(f"unknown kind '{kind}'; expected one of {', '.join(RUN_KINDS)}",
-                                file=str(path), line=line, column="kind")
-        file = row["file"].strip()
-        if not file:
-            raise CampaignError("empty file", file=str(path), line=line, column="file")
-        raw = root / file
+                                file=file, line=line, column="kind")
+        raw_file = row["file"].strip()
+        if not raw_file:
+            raise CampaignError("empty file", file=file, line=line, column="file")
+        raw = root / raw_file
         if raw.suffix.lower() not in _RAW_SUFFIXES:
-            raise CampaignError(f"raw file '{file}' is not CSV or Parquet", file=str(path), line=line, column="file")
+            raise CampaignError(f"raw file '{raw_file}' is not CSV or Parquet", file=file, line=line, column="file")
         if not raw.is_file():
-            raise CampaignError(f"raw file '{file}' does not exist", file=str(path), line=line, column="file")
-        numbers = {c: _parse_number(row.get(c, ""), c, line) for c in _NUMERIC_RUN_COLUMNS}
+            raise CampaignError(f"raw file '{raw_file}' does not exist", file=file, line=line, column="file")
+        numbers = {c: _parse_number(row.get(c, ""), c, line, file) for c in _NUMERIC_RUN_COLUMNS}
         dof = _optional_text(row.get("dof", ""))
         if kind in ("forced", "tare", "viv", "decay"):
             if dof not in DOFS:
                 raise CampaignError(f"a {kind} run needs dof = heave, pitch or sway, got '{dof or ''}'",
-                                    file=str(path), line=line, column="dof")
+                                    file=file, line=line, column="dof")
         sweep = _optional_text(row.get("sweep", ""))
         if sweep is not None and sweep not in ("up", "down"):
-            raise CampaignError(f"sweep must be 'up' or 'down', got '{sweep}'", file=str(path), line=line, column="sweep")
-        extra = {c: row[c] for c in table.columns if c not in _RUN_COLUMNS}
+            raise CampaignError(f"sweep must be 'up' or 'down', got '{sweep}'", file=file, line=line, column="sweep")
+        extra = {c: row[c] for c in header if c not in _RUN_COLUMNS}
         runs.append(RunInfo(
-            run_id=run_id, kind=kind, file=file, line=line, dof=dof,
+            run_id=run_id, kind=kind, file=raw_file, line=line, dof=dof,
             frequency_hz=numbers["frequency_hz"], amplitude=numbers["amplitude"],
             mean_angle_deg=numbers["mean_angle_deg"] or 0.0, wind_speed_m_s=numbers["wind_speed_m_s"],
             tare_run=_optional_text(row.get("tare_run", "")), decay_run=_optional_text(row.get("decay_run", "")),
-            sweep=sweep, extra=extra,
+            sweep=sweep, extra=extra, runs_file=file,
         ))
     if not runs:
-        raise CampaignError("lists no runs", file=str(path))
+        raise CampaignError("lists no runs", file=file)
     return tuple(runs)
+
+
+def _campaign_root(path) -> Path:
+    root = Path(path)
+    if root.is_file():
+        if root.name.lower() == "campaign.toml":
+            return root.parent  # the campaign.toml of a folder: read the folder
+        raise CampaignError("is a file: give the campaign folder (holding campaign.toml and runs.csv)",
+                            file=str(root))
+    if not root.is_dir():
+        raise CampaignError("campaign folder does not exist", file=str(root))
+    return root
 
 
 def read_campaign(path) -> Campaign:
@@ -232,34 +335,41 @@ def read_campaign(path) -> Campaign:
     Parameters
     ----------
     path : str or Path
-        The campaign folder holding campaign.toml and runs.csv.
+        The campaign folder holding campaign.toml and runs.csv (its campaign.toml is accepted
+        too and stands for its folder).
 
     Returns
     -------
     Campaign
-        The validated campaign (settings, runs, channels), raw data not yet loaded.
+        The validated campaign (settings, typed tables, runs, channels), raw data not yet loaded.
 
     Raises
     ------
     CampaignError, ChannelError
         With the file, line, column or channel at fault.
     """
-    root = Path(path)
-    if not root.is_dir():
-        raise CampaignError("campaign folder does not exist", file=str(root))
-    settings = _read_toml(root / "campaign.toml")
+    root = _campaign_root(path)
+    toml_path = root / "campaign.toml"
+    file = str(toml_path)
+    if not toml_path.is_file():
+        raise CampaignError("the campaign folder has no campaign.toml", file=file)
+    settings = read_toml(toml_path, error_type=CampaignError)
     balance = settings.get("balance", {})
+    if not isinstance(balance, dict):
+        raise CampaignError("[balance] must be a table", file=file)
     axes = balance.get("axes", "wind")
     if axes not in ("wind", "body"):
-        raise CampaignError(f"[balance] axes must be 'wind' or 'body', got {axes!r}", file="campaign.toml")
+        raise CampaignError(f"[balance] axes must be 'wind' or 'body', got {axes!r}", file=file)
     total = balance.get("pitch_is_total_angle", False)
     if not isinstance(total, bool):
-        raise CampaignError("[balance] pitch_is_total_angle must be true or false", file="campaign.toml")
+        raise CampaignError("[balance] pitch_is_total_angle must be true or false", file=file)
     title = settings.get("title", root.name)
     return Campaign(
-        root=root, title=str(title), settings=settings, model=_parse_model(settings),
-        air_density_kg_m3=_parse_density(settings), balance_axes=axes, pitch_is_total_angle=total,
-        channels=_parse_channels(settings), runs=_parse_runs(root),
+        root=root, title=str(title), settings=settings, model=_parse_model(settings, file),
+        air_density_kg_m3=_parse_density(settings, file), balance_axes=axes, pitch_is_total_angle=total,
+        channels=_parse_channels(settings, file), runs=_parse_runs(root),
+        quasi_steady=_parse_quasi_steady(settings, file), turbulence=_parse_turbulence(settings, file),
+        viv=_parse_viv(settings, file), scaling=_parse_scaling(settings, file),
     )
 
 
@@ -285,32 +395,26 @@ def read_raw_columns(path: Path, columns) -> dict[str, np.ndarray]:
     columns = list(dict.fromkeys(columns))
     suffix = path.suffix.lower()
     if suffix == ".csv":
-        try:
-            header = pd.read_csv(path, nrows=0).columns
-        except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
-            raise DataError(f"cannot be read as CSV: {error}", file=str(path)) from None
-        present = {str(c).strip(): c for c in header}
-        _check_columns(path, columns, present)
+        header_line = _csv_header(path)
+        names = [name.strip() for name in next(csv.reader([header_line]))] if header_line.strip() else []
+        _check_duplicates(path, names)
+        present = {name: index for index, name in enumerate(names)}
+        _check_columns(path, columns, present, hint=_delimiter_hint(header_line) if len(names) == 1 else "")
         usecols = [present[c] for c in columns]
         try:
-            fast = pd.read_csv(path, usecols=usecols, engine="c", dtype=float, on_bad_lines="error")
-            fast.columns = [str(c).strip() for c in fast.columns]
-            return {column: fast[column].to_numpy(dtype=float) for column in columns}
+            fast = pd.read_csv(path, usecols=usecols, engine="c", dtype=float, on_bad_lines="error",
+                               encoding="utf-8-sig")
+            fast.columns = names_of(fast, names, usecols)
+            result = {column: fast[column].to_numpy(dtype=float) for column in columns}
         except pd.errors.ParserError as error:
             raise DataError(f"malformed or truncated CSV: {error}", file=str(path)) from None
+        except UnicodeDecodeError as error:
+            data = path.read_bytes()
+            message, line = decode_error_message(data, error)
+            raise DataError(message, file=str(path), line=line) from None
         except ValueError:
-            pass  # a non-numeric cell: read again as text to say where
-        frame = pd.read_csv(path, usecols=usecols, engine="c", dtype=str, keep_default_na=False)
-        frame.columns = [str(c).strip() for c in frame.columns]
-        result = {}
-        for column in columns:
-            text = frame[column]
-            values = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
-            bad = np.isnan(values) & (text.str.strip().to_numpy() != "") & ~text.str.strip().str.lower().isin(("nan",)).to_numpy()
-            if bad.any():
-                first = int(np.argmax(bad))
-                raise DataError(f"'{text.iloc[first]}' is not a number", file=str(path), column=column, line=first + 2)
-            result[column] = values
+            result = _read_text_columns(path, columns, names, usecols)  # a non-numeric cell: say where
+        _check_short_lines(path, result, len(names))
         return result
     if suffix in (".parquet", ".pq"):
         import pyarrow.parquet as pq
@@ -320,6 +424,7 @@ def read_raw_columns(path: Path, columns) -> dict[str, np.ndarray]:
             schema_names = parquet.schema_arrow.names
         except Exception as error:  # pyarrow raises several types for a corrupt footer
             raise DataError(f"cannot be read as Parquet (truncated or corrupt): {error}", file=str(path)) from None
+        _check_duplicates(path, [str(name).strip() for name in schema_names])
         _check_columns(path, columns, {name: name for name in schema_names})
         try:
             table = parquet.read(columns=columns)
@@ -335,11 +440,87 @@ def read_raw_columns(path: Path, columns) -> dict[str, np.ndarray]:
     raise DataError("raw files must be CSV or Parquet", file=str(path))
 
 
-def _check_columns(path: Path, columns, present: dict) -> None:
+def _csv_header(path: Path) -> str:
+    """The first non-blank line of a raw CSV, decoded (a byte-order mark dropped)."""
+    try:
+        with open(path, "rb") as handle:
+            for raw in handle:
+                if raw.strip():
+                    break
+            else:
+                raise DataError("cannot be read as CSV: the file is empty", file=str(path))
+    except OSError as error:
+        raise DataError(f"cannot be read: {error.strerror}", file=str(path)) from None
+    try:
+        return raw.decode("utf-8-sig").rstrip("\r\n")
+    except UnicodeDecodeError as error:
+        message, _ = decode_error_message(raw, error)
+        raise DataError(message.replace(" at offset", " of the header at offset"), file=str(path), line=1) from None
+
+
+def names_of(frame: pd.DataFrame, names, usecols) -> list[str]:
+    """The stripped header names of the columns pandas read (in the file's order)."""
+    return [names[index] for index in sorted(usecols)] if len(frame.columns) == len(usecols) else \
+        [str(c).strip() for c in frame.columns]
+
+
+def _read_text_columns(path: Path, columns, names, usecols) -> dict[str, np.ndarray]:
+    try:
+        frame = pd.read_csv(path, usecols=usecols, engine="c", dtype=str, keep_default_na=False,
+                            encoding="utf-8-sig")
+    except (pd.errors.ParserError, UnicodeDecodeError) as error:
+        raise DataError(f"malformed CSV: {error}", file=str(path)) from None
+    frame.columns = names_of(frame, names, usecols)
+    result = {}
+    for column in columns:
+        text = frame[column]
+        values = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
+        stripped = text.str.strip()
+        bad = np.isnan(values) & (stripped.to_numpy() != "") & ~stripped.str.lower().isin(("nan",)).to_numpy()
+        if bad.any():
+            first = int(np.argmax(bad))
+            raise DataError(f"'{text.iloc[first]}' is not a number", file=str(path), column=column, line=first + 2)
+        result[column] = values
+    return result
+
+
+def _check_short_lines(path: Path, result: dict, n_fields: int) -> None:
+    """A line with fewer fields than the header is damaged or truncated, not a gap (pandas reads NaN)."""
+    missing = None
+    for values in result.values():
+        nan = np.isnan(values)
+        if nan.any():
+            missing = nan if missing is None else (missing | nan)
+    if missing is None:
+        return
+    lines = [line for line in path.read_bytes().splitlines() if line.strip()]
+    for row in np.flatnonzero(missing):
+        if row + 1 < len(lines) and lines[row + 1].count(b",") + 1 < n_fields:
+            last = row + 2 == len(lines)
+            raise DataError(f"{lines[row + 1].count(b',') + 1} fields, the header has {n_fields} "
+                            f"({'truncated file' if last else 'truncated or damaged line'})",
+                            file=str(path), line=row + 2)
+
+
+def _check_duplicates(path: Path, names) -> None:
+    seen = {}
+    for index, name in enumerate(names):
+        if name in seen:
+            raise ChannelError(f"column '{name}' appears twice in the header (columns {seen[name] + 1} and "
+                               f"{index + 1}): which one is meant?", file=str(path), column=name)
+        seen[name] = index
+
+
+def _check_columns(path: Path, columns, present: dict, hint: str = "") -> None:
     for column in columns:
         if column not in present:
-            raise ChannelError(f"column '{column}' is not in the file (it has: {', '.join(map(str, present))})",
-                               file=str(path), column=column)
+            shown = ", ".join(map(str, present))
+            if len(shown) > 200:
+                shown = shown[:197] + "..."
+            error = ChannelError(f"column '{column}' is not in the file (it has: {shown}){hint}",
+                                 file=str(path), column=column)
+            error.hint = hint
+            raise error
 
 
 def _first_bad_line(values: np.ndarray) -> int:
@@ -383,16 +564,19 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
     for name in wanted:
         if name not in campaign.channels:
             raise ChannelError(f"the run needs channel '{name}' but [channels] has no such entry",
-                               file="campaign.toml", run=info.run_id, channel=name)
+                               file=campaign.toml_file, run=info.run_id, channel=name)
     columns = [column for name in wanted for column in campaign.channels[name].columns]
     try:
         raw = read_raw_columns(path, columns)
     except ChannelError as error:
-        channel = next(n for n in wanted if error.column in campaign.channels[n].columns)
-        raise ChannelError(f"column '{error.column}' of channel '{channel}' is not in the file",
+        channel = next((n for n in wanted if error.column in campaign.channels[n].columns), None)
+        if channel is None or not hasattr(error, "hint"):
+            raise ChannelError(error.message, file=str(path), run=info.run_id, column=error.column) from None
+        hint = error.hint
+        raise ChannelError(f"column '{error.column}' of channel '{channel}' is not in the file{hint}",
                            file=str(path), run=info.run_id, channel=channel, column=error.column) from None
     except DataError as error:
-        raise DataError(str(error).split(": ", 1)[-1], file=str(path), run=info.run_id,
+        raise DataError(error.message, file=str(path), run=info.run_id,
                         column=error.column, line=error.line) from None
     for column, values in raw.items():
         if np.isfinite(np.add.reduce(values)):
@@ -400,13 +584,13 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
         missing = np.isnan(values)
         if missing.all():
             raise DataError("the column holds no numbers", file=str(path), run=info.run_id, column=column)
+        infinite = np.isinf(values)
+        if infinite.any():  # never a dropout: an overflow or a logger's error code
+            raise DataError("infinite values", file=str(path), run=info.run_id, column=column,
+                            line=_first_bad_line(infinite))
         if missing.any() and not allow_missing:
             raise DataError("empty or NaN cells (a gap in the recording)", file=str(path), run=info.run_id,
                             column=column, line=_first_bad_line(missing))
-        if not missing.any():
-            bad = ~np.isfinite(values)
-            raise DataError("infinite values", file=str(path), run=info.run_id, column=column,
-                            line=_first_bad_line(bad))
     signals_si = {}
     for name in wanted:
         spec = campaign.channels[name]
@@ -441,7 +625,8 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
         if name in signals_si:
             signals_si[name] = signals_si[name] - np.nanmean(signals_si[name])
     frame = pd.DataFrame({name: signals_si[name] for name in wanted}, copy=False)
-    return Run(info=info, data=frame, path=path)
+    wind_columns = campaign.channels["wind_speed"].columns if "wind_speed" in campaign.channels else ()
+    return Run(info=info, data=frame, path=path, runs_file=campaign.runs_file, wind_speed_columns=wind_columns)
 
 
 def _body_to_wind(campaign: Campaign, info: RunInfo, signals_si: dict) -> None:

@@ -261,18 +261,12 @@ def quasi_steady_from_campaign(campaign: Campaign) -> QuasiSteadyCoefficients:
     QuasiSteadyCoefficients
         C_D, C_L, C_M [-] on B and their slopes. [1/rad]
     """
-    table = campaign.settings.get("quasi_steady")
-    if not isinstance(table, dict):
+    table = campaign.quasi_steady  # validated by io.read_campaign
+    if table is None:
         why = "" if campaign.runs_of_kind("static") else " (or static runs in runs.csv)"
         raise CampaignError("the admittance normalisation needs a [quasi_steady] table with CD, CL, CM, "
-                            f"dCD_dalpha, dCL_dalpha, dCM_dalpha{why}", file="campaign.toml")
-    values = {}
-    for key, name in _QS_KEYS.items():
-        value = table.get(key)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise CampaignError(f"[quasi_steady] needs a number for '{key}', got {value!r}", file="campaign.toml")
-        values[name] = float(value)
-    return QuasiSteadyCoefficients(**values)
+                            f"dCD_dalpha, dCL_dalpha, dCM_dalpha{why}", file=campaign.toml_file)
+    return QuasiSteadyCoefficients(**{name: getattr(table, key) for key, name in _QS_KEYS.items()})
 
 
 def _static_curves(result: static_pipeline.StaticResult):
@@ -334,7 +328,7 @@ def quasi_steady_from_static(campaign: Campaign, gusts, options: static_pipeline
         except ValueError as error:
             raise CampaignError(f"gust run '{info.run_id}': {error} ({source}), so chi_qs cannot be taken from "
                                 "them (the static curves are not extrapolated; add static angles or use "
-                                "quasi_steady 'table')", file="runs.csv", run=info.run_id, line=info.line,
+                                "quasi_steady 'table')", file=campaign.runs_file, run=info.run_id, line=info.line,
                                 column="mean_angle_deg") from None
     details = {"static_runs": runs, "static_curve": "fixed-angle runs" if source == "fixed" else f"sweep {source}",
                "static_angle_range_deg": [float(np.degrees(angles.min())), float(np.degrees(angles.max()))],
@@ -346,10 +340,10 @@ def quasi_steady_from_static(campaign: Campaign, gusts, options: static_pipeline
 def _quasi_steady(campaign: Campaign, gusts, options: AdmittanceOptions):
     """chi_qs inputs per gust run, their source, the details for metadata.json and the static files."""
     has_static = bool(campaign.runs_of_kind("static"))
-    has_table = "quasi_steady" in campaign.settings
+    has_table = campaign.quasi_steady is not None
     choice = options.quasi_steady
     if choice == "static" and not has_static:
-        raise CampaignError("quasi_steady 'static' needs static runs, and the run log has none", file="runs.csv")
+        raise CampaignError("quasi_steady 'static' needs static runs, and the run log has none", file=campaign.runs_file)
     if choice == "static" or (choice == "auto" and has_static):
         by_run, details, _ = quasi_steady_from_static(campaign, gusts, options.static_options)
         details["table_ignored"] = has_table
@@ -373,12 +367,11 @@ def _qs_record(info: RunInfo, qs: QuasiSteadyCoefficients) -> dict:
 
 
 def _probe_distance(campaign: Campaign) -> float:
-    table = campaign.settings.get("turbulence")
-    value = table.get("probe_upstream_m") if isinstance(table, dict) else None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    value = campaign.turbulence.probe_upstream_m if campaign.turbulence is not None else None
+    if value is None:
         raise CampaignError("gust runs need [turbulence] probe_upstream_m (the probe's distance upstream of "
-                            "the deck axis, 0 when it is at the axis)", file="campaign.toml")
-    return float(value)
+                            "the deck axis, 0 when it is at the axis)", file=campaign.toml_file)
+    return value
 
 
 @dataclass(frozen=True)
@@ -400,15 +393,8 @@ def _prepare(campaign: Campaign, info: RunInfo, chord: float, density: float, di
     if not is_uniform(time):
         raise DataError("the sampling is not uniform (spectra need a constant time step)", file=str(run.path),
                         run=info.run_id, column=campaign.channels["time"].columns[0])
-    if "wind_speed" in run.data.columns:
-        wind_speed = float(np.mean(run.signal("wind_speed")))
-        where = dict(file=str(run.path), column=", ".join(campaign.channels["wind_speed"].columns))
-    else:
-        wind_speed = info.wind_speed_m_s
-        where = dict(file="runs.csv", line=info.line, column="wind_speed_m_s")
-        if wind_speed is None:
-            raise DataError("no wind speed: the channel map has no wind_speed and runs.csv no wind_speed_m_s",
-                            run=info.run_id, **where)
+    speed = run.wind_speed()
+    wind_speed, where = speed.value, dict(speed.where)
     if not wind_speed > MIN_WIND_SPEED:
         raise DataError(f"a gust run needs wind, its mean wind speed is {wind_speed:.3g} m/s", run=info.run_id, **where)
     for name in ("u", "w"):
@@ -423,7 +409,7 @@ def _prepare(campaign: Campaign, info: RunInfo, chord: float, density: float, di
     shift = int(round(delay * fs))
     n = len(time)
     if abs(shift) >= n // 2:
-        raise DataError(f"the probe delay {delay:.3g} s is longer than half the record", file="campaign.toml",
+        raise DataError(f"the probe delay {delay:.3g} s is longer than half the record", file=campaign.toml_file,
                         run=info.run_id, column="probe_upstream_m")
     probes = [run.signal("u") / velocity_scale, run.signal("w") / velocity_scale]
     loads = [run.signal(name) / load_scale[i] for i, name in enumerate(LOADS)]
@@ -508,11 +494,11 @@ def _tone(prep: _Prepared, options: AdmittanceOptions, findings: list) -> _Tone:
     nominal = info.frequency_hz
     nyquist = 0.5 * prep.sample_rate
     if not nominal > 0:
-        raise DataError(f"frequency_hz must be positive, got {nominal:g}", file="runs.csv", run=info.run_id,
+        raise DataError(f"frequency_hz must be positive, got {nominal:g}", file=info.runs_file, run=info.run_id,
                         line=info.line, column="frequency_hz")
     if nominal >= nyquist:
         raise DataError(f"the tone frequency {nominal:g} Hz is at or above the Nyquist frequency {nyquist:g} Hz "
-                        f"of the record (sampled at {prep.sample_rate:g} Hz)", file="runs.csv", run=info.run_id,
+                        f"of the record (sampled at {prep.sample_rate:g} Hz)", file=info.runs_file, run=info.run_id,
                         line=info.line, column="frequency_hz")
     time = prep.time
     duration = time[-1] - time[0]
@@ -524,7 +510,7 @@ def _tone(prep: _Prepared, options: AdmittanceOptions, findings: list) -> _Tone:
     mismatch = abs(frequency - nominal) / nominal
     if mismatch > options.frequency_tolerance:
         raise DataError(f"frequency_hz {nominal:g} in runs.csv is far from the measured {frequency:.4g} Hz "
-                        f"({mismatch:.1%} > {options.frequency_tolerance:.0%})", file="runs.csv", run=info.run_id,
+                        f"({mismatch:.1%} > {options.frequency_tolerance:.0%})", file=info.runs_file, run=info.run_id,
                         line=info.line, column="frequency_hz")
     findings.append(QualityFinding(run_id=info.run_id, check="nominal_frequency_mismatch", value=mismatch,
                                    threshold=0.01, severity="warning" if mismatch > 0.01 else "info",
@@ -578,7 +564,7 @@ def _tone_group(group, chord, qs, options: AdmittanceOptions, findings: list):
                         f"coherence {input_coherence:.3f} > {options.max_input_coherence:g}): separating chi_u "
                         "from chi_w needs tone runs at this frequency with other vane modes; tone_method "
                         "'equal_normalized' assumes one normalised admittance per load instead",
-                        file="runs.csv", run=info.run_id, line=info.line, column="frequency_hz")
+                        file=info.runs_file, run=info.run_id, line=info.line, column="frequency_hz")
     if options.tone_method == "regression" or (options.tone_method == "auto" and not collinear):
         response = two_input_response(spectra, inputs=(0, 1), outputs=(2, 3, 4))
         estimate = admittance_estimate(frequency=[frequency], chi=response.transfer,
@@ -646,7 +632,7 @@ def run(campaign, options: AdmittanceOptions = AdmittanceOptions(), *, progress=
         campaign = read_campaign(campaign)
     gusts = campaign.runs_of_kind("gust")
     if not gusts:
-        raise CampaignError("the run log has no gust runs", file="runs.csv")
+        raise CampaignError("the run log has no gust runs", file=campaign.runs_file)
     chord = campaign.require_model("chord_m", "span_m").chord_m
     density = campaign.require_density()
     distance = _probe_distance(campaign)

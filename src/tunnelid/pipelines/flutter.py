@@ -155,11 +155,15 @@ def _reduce(campaign: Campaign, info: RunInfo, options: FlutterOptions):
         raise DataError(str(error), file=str(run.path), run=info.run_id,
                         column=", ".join(campaign.channels[info.dof].columns)) from None
     part = slice(reduction.window.start, reduction.window.stop)
-    if "wind_speed" in run.data.columns:
-        wind_speed = float(np.mean(run.signal("wind_speed")[part]))
-    else:
-        wind_speed = info.wind_speed_m_s
-    return run, reduction, wind_speed
+    return run, reduction, part
+
+
+def _optional_wind_speed(run, part=None):
+    """The wind speed when the run has one (a tare run may log none: it is wind-off)."""
+    try:
+        return run.wind_speed(part).value
+    except CampaignError:
+        return None
 
 
 def _check_nominal_frequency(info: RunInfo, measured: float, options: FlutterOptions, path) -> float | None:
@@ -169,7 +173,7 @@ def _check_nominal_frequency(info: RunInfo, measured: float, options: FlutterOpt
     if mismatch > options.frequency_tolerance:
         raise DataError(f"frequency_hz {info.frequency_hz:g} in runs.csv is far from the measured "
                         f"{measured:.4g} Hz ({mismatch:.1%} > {options.frequency_tolerance:.0%})",
-                        file="runs.csv", run=info.run_id, line=info.line, column="frequency_hz")
+                        file=info.runs_file, run=info.run_id, line=info.line, column="frequency_hz")
     return mismatch
 
 
@@ -213,15 +217,15 @@ def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     chord = campaign.require_model("chord_m", "span_m").chord_m
     density = campaign.require_density()
     tare_info = campaign.partner_run(info, column="tare_run", kind="tare")
-    run, reduction, wind_speed = _reduce(campaign, info, options)
-    if wind_speed is None:
-        raise DataError("no wind speed: the channel map has no wind_speed and runs.csv no wind_speed_m_s",
-                        file="runs.csv", run=info.run_id, line=info.line, column="wind_speed_m_s")
+    run, reduction, part = _reduce(campaign, info, options)
+    speed = run.wind_speed(part)
+    wind_speed = speed.value
     if not wind_speed > MIN_WIND_SPEED:
         raise DataError(f"a forced run needs wind, its mean wind speed is {wind_speed:.3g} m/s",
-                        file=str(run.path), run=info.run_id, column="wind_speed")
+                        run=info.run_id, **speed.where)
     mismatch = _check_nominal_frequency(info, reduction.frequency, options, run.path)
-    tare_run, tare_reduction, tare_wind = _reduce(campaign, tare_info, options)
+    tare_run, tare_reduction, tare_part = _reduce(campaign, tare_info, options)
+    tare_wind = _optional_wind_speed(tare_run, tare_part)
     if tare_wind is not None and tare_wind > MIN_WIND_SPEED:
         raise DataError(f"the tare run has wind ({tare_wind:.3g} m/s): a tare is recorded wind-off",
                         file=str(tare_run.path), run=tare_info.run_id, column="wind_speed")
@@ -229,7 +233,7 @@ def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     frequency_ratio = reduction.frequency / tare_reduction.frequency
     if abs(frequency_ratio - 1) > options.tare_frequency_tolerance:
         raise DataError(f"tare run '{tare_info.run_id}' moves at {tare_reduction.frequency:.4g} Hz, the forced run "
-                        f"at {reduction.frequency:.4g} Hz: not the same motion", file="runs.csv", run=info.run_id,
+                        f"at {reduction.frequency:.4g} Hz: not the same motion", file=campaign.runs_file, run=info.run_id,
                         line=info.line, column="tare_run")
     outputs = list(range(1, len(options.loads) + 1))
     wind_on = transfer(reduction.fit, input_channel=0, output_channels=outputs)
@@ -276,11 +280,11 @@ def run(campaign, options: FlutterOptions = FlutterOptions(), *, progress=None) 
         present = tuple(load for load in LOADS if load in campaign.channels)
         if not present:
             raise CampaignError("[channels] maps none of lift, drag, moment: no loads to identify",
-                                file="campaign.toml")
+                                file=campaign.toml_file)
         options = replace(options, loads=present)
     forced = campaign.runs_of_kind("forced")
     if not forced:
-        raise CampaignError("the run log has no forced runs", file="runs.csv")
+        raise CampaignError("the run log has no forced runs", file=campaign.runs_file)
     paths = [campaign.root / "campaign.toml", campaign.root / "runs.csv"]
     known = {r.run_id for r in campaign.runs}
     for info in forced:

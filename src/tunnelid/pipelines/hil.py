@@ -127,14 +127,10 @@ class HilCheckResult(QualityReport):
 
 def length_scale_of(campaign: Campaign) -> float:
     """``[scaling] length_scale`` (a CampaignError naming the key when missing or not positive)."""
-    table = campaign.settings.get("scaling")
-    if not isinstance(table, dict) or "length_scale" not in table:
+    if campaign.scaling is None or campaign.scaling.length_scale is None:  # validated by io.read_campaign
         raise CampaignError("a HIL check needs [scaling] length_scale (full-scale length / model length)",
-                            file="campaign.toml")
-    value = table["length_scale"]
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise CampaignError(f"[scaling] length_scale must be a positive number, got {value!r}", file="campaign.toml")
-    return float(value)
+                            file=campaign.toml_file)
+    return campaign.scaling.length_scale
 
 
 def _interpolate_prediction(prediction: Prediction, name: str, time_full: np.ndarray) -> np.ndarray:
@@ -210,7 +206,7 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
                     result = metrics.free_decay(time_full[overlap], series)
                 except IdentificationError as error:
                     raise DataError(f"the run is a free decay of {dof} (runs.csv dof) but its {label} record "
-                                    f"is not: {error}", file="runs.csv", run=info.run_id, line=info.line,
+                                    f"is not: {error}", file=campaign.runs_file, run=info.run_id, line=info.line,
                                     column="dof") from None
                 decay[f"decay_frequency_{label}_hz"] = result.frequency_hz
                 decay[f"decay_damping_{label}"] = result.damping_ratio
@@ -264,7 +260,7 @@ def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=No
     scale = length_scale_of(campaign)
     runs = campaign.runs_of_kind("hil")
     if not runs:
-        raise CampaignError("the run log has no hil runs", file="runs.csv")
+        raise CampaignError("the run log has no hil runs", file=campaign.runs_file)
     inputs = [campaign.root / "campaign.toml", campaign.root / "runs.csv"]
     prediction_inputs = []
     if not isinstance(prediction, Prediction):

@@ -91,12 +91,11 @@ def _row(info: RunInfo, estimate: StaticCoefficients, kind: str) -> dict:
 
 
 def _wind(run, info: RunInfo):
-    if "wind_speed" in run.data.columns:
-        return run.data["wind_speed"].to_numpy()
-    if info.wind_speed_m_s is None or not info.wind_speed_m_s > 0:
+    speed = run.wind_speed(series=True)
+    if not speed.from_channel and not speed.value > 0:
         raise CampaignError("a static run needs a wind_speed channel or a positive wind_speed_m_s",
-                            file="runs.csv", run=info.run_id, line=info.line, column="wind_speed_m_s")
-    return info.wind_speed_m_s
+                            run=info.run_id, **speed.where)
+    return speed.value
 
 
 def _angle(campaign: Campaign, info: RunInfo, run) -> np.ndarray | None:
@@ -150,7 +149,7 @@ def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None) ->
         campaign = read_campaign(campaign)
     runs = campaign.runs_of_kind("static")
     if not runs:
-        raise CampaignError("the run log has no static runs", file="runs.csv")
+        raise CampaignError("the run log has no static runs", file=campaign.runs_file)
     chord = campaign.require_model("chord_m").chord_m
     density = campaign.require_density()
     iterable = progress(runs) if progress is not None else runs
@@ -194,7 +193,7 @@ def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None) ->
             slope_frames.append(_slopes_frame(bins, options, run_id))
     if not slope_frames:
         raise DataError("slopes need static coefficients at two angles at least (fixed runs or a sweep)",
-                        file="runs.csv")
+                        file=campaign.runs_file)
     slopes = pd.concat(slope_frames, ignore_index=True)
     provenance = Provenance(
         method="static coefficients: ratio of mean load to mean dynamic pressure, standard errors from "

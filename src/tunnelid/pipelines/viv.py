@@ -248,21 +248,18 @@ def _nondim(dof: str, amplitude, reference: float):
 def _reference(campaign: Campaign):
     """(reference length of V_r and A/D, Scruton b, scruton_reference)."""
     model = campaign.require_model("chord_m")
-    viv = campaign.settings.get("viv", {})
-    if not isinstance(viv, dict):
-        raise CampaignError("[viv] must be a table", file="campaign.toml")
-    choice = viv.get("scruton_reference", "depth")
-    if choice not in _REFERENCES:
-        raise CampaignError(f"[viv] scruton_reference must be 'depth' or 'chord', got {choice!r}", file="campaign.toml")
+    choice = campaign.viv.scruton_reference  # validated by io.read_campaign
     depth = model.depth_m if model.depth_m is not None else model.chord_m
     scruton_b = model.chord_m if choice == "chord" else depth
     return depth, scruton_b, choice
 
 
 def _wind_speed(run, info: RunInfo) -> float | None:
-    if "wind_speed" in run.data.columns:
-        return float(np.mean(run.signal("wind_speed")))
-    return info.wind_speed_m_s
+    """The run's mean wind speed (records.Run.wind_speed), None when neither measured nor logged."""
+    try:
+        return run.wind_speed().value
+    except CampaignError:
+        return None
 
 
 _finding = QualityFinding.of
@@ -329,10 +326,7 @@ def _sweeps(infos, speeds) -> dict:
 
 def _analyse_viv(campaign, info, options, decay: DecayResult, depth):
     run = load_run(campaign, info, signals=(info.dof,), optional=("wind_speed",))
-    speed = _wind_speed(run, info)
-    if speed is None:
-        raise DataError("no wind speed: the channel map has no wind_speed and runs.csv no wind_speed_m_s",
-                        file="runs.csv", run=info.run_id, line=info.line, column="wind_speed_m_s")
+    speed = run.wind_speed().value
     if not speed > MIN_WIND_SPEED:
         raise DataError(f"a viv run needs wind, its mean wind speed is {speed:.3g} m/s", file=str(run.path),
                         run=info.run_id, column="wind_speed")
@@ -408,7 +402,7 @@ def run(campaign, options: VivOptions = VivOptions(), *, progress=None) -> VivRe
         campaign = read_campaign(campaign)
     viv_runs = campaign.runs_of_kind("viv")
     if not viv_runs:
-        raise CampaignError("the run log has no viv runs", file="runs.csv")
+        raise CampaignError("the run log has no viv runs", file=campaign.runs_file)
     density = campaign.require_density()
     depth, scruton_b, reference = _reference(campaign)
     paths = [campaign.root / "campaign.toml", campaign.root / "runs.csv"]

@@ -25,9 +25,14 @@ __all__ = [
     "CANONICAL_SIGNALS",
     "ChannelSpec",
     "ModelGeometry",
+    "QuasiSteadyTable",
+    "TurbulenceTable",
+    "VivTable",
+    "ScalingTable",
     "RunInfo",
     "Campaign",
     "Run",
+    "WindSpeed",
 ]
 
 RUN_KINDS = ("static", "forced", "tare", "gust", "viv", "decay", "hil")
@@ -104,6 +109,39 @@ class ModelGeometry:
 
 
 @dataclass(frozen=True)
+class QuasiSteadyTable:
+    """``[quasi_steady]``: static coefficients on B (moment on B^2) [-] and slopes [1/rad]."""
+
+    CD: float
+    CL: float
+    CM: float
+    dCD_dalpha: float
+    dCL_dalpha: float
+    dCM_dalpha: float
+
+
+@dataclass(frozen=True)
+class TurbulenceTable:
+    """``[turbulence]``: the probe's distance upstream of the deck axis [m] (0 at the axis)."""
+
+    probe_upstream_m: float | None = None
+
+
+@dataclass(frozen=True)
+class VivTable:
+    """``[viv]``: the Scruton number's reference length, ``"depth"`` (default) or ``"chord"``."""
+
+    scruton_reference: str = "depth"
+
+
+@dataclass(frozen=True)
+class ScalingTable:
+    """``[scaling]``: Froude length scale, full-scale length / model length [-]."""
+
+    length_scale: float | None = None
+
+
+@dataclass(frozen=True)
 class RunInfo:
     """One row of runs.csv (``line`` is its line number in the file, header = line 1)."""
 
@@ -120,6 +158,7 @@ class RunInfo:
     decay_run: str | None = None
     sweep: str | None = None
     extra: Mapping[str, object] = field(default_factory=dict)
+    runs_file: str = "runs.csv"  # the run log as the user named it (error messages)
 
 
 @dataclass(frozen=True)
@@ -138,6 +177,20 @@ class Campaign:
     pitch_is_total_angle: bool
     channels: Mapping[str, ChannelSpec]
     runs: tuple[RunInfo, ...]
+    quasi_steady: QuasiSteadyTable | None = None
+    turbulence: TurbulenceTable | None = None
+    viv: VivTable = VivTable()
+    scaling: ScalingTable | None = None
+
+    @property
+    def toml_file(self) -> str:
+        """campaign.toml as the user named the folder (the path form of every error)."""
+        return str(self.root / "campaign.toml")
+
+    @property
+    def runs_file(self) -> str:
+        """runs.csv as the user named the folder (the path form of every error)."""
+        return str(self.root / "runs.csv")
 
     def __post_init__(self):
         object.__setattr__(self, "channels", MappingProxyType(dict(self.channels)))
@@ -146,7 +199,7 @@ class Campaign:
             if info.run_id in seen:
                 raise CampaignError(
                     f"run_id '{info.run_id}' repeats the one on line {seen[info.run_id]}",
-                    file="runs.csv", line=info.line, column="run_id",
+                    file=self.runs_file, line=info.line, column="run_id",
                 )
             seen[info.run_id] = info.line
         object.__setattr__(self, "_by_id", {info.run_id: info for info in self.runs})
@@ -167,7 +220,7 @@ class Campaign:
         try:
             return self._by_id[run_id]
         except KeyError:
-            raise CampaignError(f"no run '{run_id}' in the run log", file="runs.csv") from None
+            raise CampaignError(f"no run '{run_id}' in the run log", file=self.runs_file) from None
 
     def runs_of_kind(self, kind: str) -> tuple[RunInfo, ...]:
         """The runs of one kind, in run-log order.
@@ -208,7 +261,7 @@ class Campaign:
         RunInfo
             The partner run's log entry.
         """
-        where = dict(file="runs.csv", run=info.run_id, line=info.line, column=column)
+        where = dict(file=self.runs_file, run=info.run_id, line=info.line, column=column)
         name = getattr(info, column)
         if name is None:
             raise CampaignError(f"the {info.kind} run names no {column}{purpose}", **where)
@@ -230,10 +283,10 @@ class Campaign:
             The ``[model]`` table of campaign.toml.
         """
         if self.model is None:
-            raise CampaignError("the [model] table is missing", file="campaign.toml")
+            raise CampaignError("the [model] table is missing", file=self.toml_file)
         for key in keys:
             if getattr(self.model, key) is None:
-                raise CampaignError(f"[model] has no '{key}', which this pipeline needs", file="campaign.toml")
+                raise CampaignError(f"[model] has no '{key}', which this pipeline needs", file=self.toml_file)
         return self.model
 
     def require_density(self) -> float:
@@ -247,9 +300,29 @@ class Campaign:
         if self.air_density_kg_m3 is None:
             raise CampaignError(
                 "[air] gives neither density_kg_m3 nor temperature_c and pressure_pa",
-                file="campaign.toml",
+                file=self.toml_file,
             )
         return self.air_density_kg_m3
+
+
+@dataclass(frozen=True)
+class WindSpeed:
+    """A run's wind speed and where it comes from (for error messages).
+
+    Attributes
+    ----------
+    value : float or ndarray
+        Mean wind speed [m/s] (or the time series when asked for one).
+    where : dict
+        ``file``/``column``/``line`` of the source: the raw file's wind_speed column(s), or the
+        runs.csv cell ``wind_speed_m_s``.
+    from_channel : bool
+        True when measured (the ``wind_speed`` channel), False when logged (runs.csv).
+    """
+
+    value: object
+    where: Mapping[str, object]
+    from_channel: bool
 
 
 @dataclass(frozen=True)
@@ -268,6 +341,39 @@ class Run:
     info: RunInfo
     data: pd.DataFrame
     path: Path
+    runs_file: str = "runs.csv"
+    wind_speed_columns: tuple = ()
+
+    def wind_speed(self, part=None, *, series: bool = False) -> WindSpeed:
+        """The run's wind speed: the one rule every pipeline uses.
+
+        The ``wind_speed`` channel when the channel map has one (its mean over ``part``, or the
+        series), else runs.csv ``wind_speed_m_s``; neither is a CampaignError naming the runs.csv
+        line and column.
+
+        Parameters
+        ----------
+        part : slice or boolean array, optional
+            The samples to average (default all).
+        series : bool
+            Return the measured time series instead of its mean (a constant when logged).
+
+        Returns
+        -------
+        WindSpeed
+            The value [m/s] and its source.
+        """
+        if "wind_speed" in self.data.columns:
+            values = self.data["wind_speed"].to_numpy(dtype=float)
+            if part is not None:
+                values = values[part]
+            where = {"file": str(self.path), "column": ", ".join(self.wind_speed_columns) or "wind_speed"}
+            return WindSpeed(value=values if series else float(np.mean(values)), where=where, from_channel=True)
+        where = {"file": self.runs_file, "line": self.info.line, "column": "wind_speed_m_s"}
+        if self.info.wind_speed_m_s is None:
+            raise CampaignError("no wind speed: the channel map has no wind_speed and runs.csv no wind_speed_m_s",
+                                run=self.info.run_id, **where)
+        return WindSpeed(value=float(self.info.wind_speed_m_s), where=where, from_channel=False)
 
     def __post_init__(self):
         if "time" not in self.data.columns:
