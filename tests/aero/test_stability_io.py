@@ -55,7 +55,7 @@ def test_sample_structure_reads():
 
 
 @pytest.mark.parametrize("edit, message", [
-    (lambda t: t.replace("mass_kg_per_m = 22740.0\n", ""), "'mass_kg_per_m' is missing"),
+    (lambda t: t.replace("mass_kg_per_m = 22740.0\n", ""), "missing 'mass_kg_per_m'"),
     (lambda t: t.replace("frequency_hz = 0.278", "frequency_hz = -0.278"), r"\[\[mode\]\] 2: 'frequency_hz' must be positive"),
     (lambda t: t.replace("damping_ratio = 0.003\n[[mode]]", "damping_ratio = 0.3e1\n[[mode]]"), "damping_ratio"),
     (lambda t: t.replace('dof = "pitch"', 'dof = "roll"'), "'dof' must be one of"),

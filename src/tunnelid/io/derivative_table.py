@@ -27,6 +27,7 @@ import pandas as pd
 
 from tunnelid.aero.notation import DERIVATIVES
 from tunnelid.errors import InputError
+from tunnelid.io.validate import check_csv_header
 
 __all__ = ["DerivativeTable", "read_derivative_table", "table_points", "StaticCurves", "read_static_curves"]
 
@@ -173,7 +174,9 @@ def read_derivative_table(path, *, mean_angle_deg=None) -> DerivativeTable:
         if path.suffix.lower() == ".parquet":
             frame = pd.read_parquet(path)
         else:
-            frame = pd.read_csv(path, skipinitialspace=True, comment="#")
+            check_csv_header(path, comment="#")
+            frame = pd.read_csv(path, skipinitialspace=True, comment="#", encoding="utf-8-sig")
+            frame.columns = [str(c).strip() for c in frame.columns]
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, OSError) as error:
         raise InputError(f"cannot read the table ({error})", file=str(path)) from None
     return table_points(frame, file=str(path), mean_angle_deg=mean_angle_deg)
@@ -223,7 +226,8 @@ def read_static_curves(path) -> StaticCurves:
     if not slopes_path.is_file():
         raise InputError("static slopes table not found", file=str(slopes_path))
     try:
-        table = pd.read_csv(slopes_path)
+        check_csv_header(slopes_path)
+        table = pd.read_csv(slopes_path, encoding="utf-8-sig")
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
         raise InputError(f"cannot read the table ({error})", file=str(slopes_path)) from None
     kind = "fixed"

@@ -24,14 +24,10 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-try:
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
-    import tomli as tomllib
-
 import numpy as np
 
 from tunnelid.errors import InputError
+from tunnelid.io.validate import number, read_toml
 
 __all__ = ["SeaSpec", "MorisonMemberSpec", "PlatformSpec", "read_platform", "DOF_NAMES", "SEA_KINDS"]
 
@@ -150,19 +146,23 @@ class _Reader:
             self.fail(f"{where}unknown key(s) {', '.join(extra)}; expected some of {', '.join(sorted(allowed))}")
 
     def number(self, table: dict, key: str, where: str = "", *, default=None, positive=False,
-               non_negative=False, required=True):
-        if key not in table:
-            if required and default is None:
-                self.fail(f"{where}missing '{key}'")
-            return default
-        value = table[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            self.fail(f"{where}'{key}' must be a finite number, got {value!r}")
-        if positive and value <= 0:
-            self.fail(f"{where}'{key}' must be positive, got {value!r}")
-        if non_negative and value < 0:
-            self.fail(f"{where}'{key}' must not be negative, got {value!r}")
-        return float(value)
+               non_negative=False, required=True, minimum=None, maximum=None):
+        return number(table, key, where.strip(), file=str(self.path), required=required and default is None,
+                      default=default, positive=positive, non_negative=non_negative,
+                      minimum=minimum, maximum=maximum)
+
+    def _finite_list(self, value, size: int) -> bool:
+        if not isinstance(value, list) or len(value) != size:
+            return False
+        for v in value:
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                return False
+            try:
+                if not math.isfinite(float(v)):
+                    return False
+            except OverflowError:  # an integer too large for a float
+                return False
+        return True
 
     def vector(self, table: dict, key: str, size: int, where: str = "", *, default=None):
         if key not in table:
@@ -170,9 +170,8 @@ class _Reader:
                 self.fail(f"{where}missing '{key}' ({size} numbers)")
             return np.asarray(default, dtype=float)
         value = table[key]
-        if (not isinstance(value, list) or len(value) != size
-                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
-            self.fail(f"{where}'{key}' must be a list of {size} finite numbers, got {value!r}")
+        if not self._finite_list(value, size):
+            self.fail(f"{where}'{key}' must be a list of {size} finite numbers, got {_short(value)}")
         return np.asarray(value, dtype=float)
 
     def matrix6(self, table: dict, key: str):
@@ -181,11 +180,22 @@ class _Reader:
             self.fail(f"'{key}' must be 6 rows of 6 numbers")
         rows = []
         for i, row in enumerate(value):
-            if (not isinstance(row, list) or len(row) != 6
-                    or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in row)):
-                self.fail(f"'{key}' row {i + 1} must be 6 finite numbers, got {row!r}")
+            if not self._finite_list(row, 6):
+                self.fail(f"'{key}' row {i + 1} must be 6 finite numbers, got {_short(row)}")
             rows.append(row)
         return np.asarray(rows, dtype=float)
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+#: Plausible density of the water of a platform file [kg/m^3]: fresh water ~998, sea water ~1025;
+#: outside the range the value is not water (air ~1.2 is off by ~1000, g/cm^3 gives ~1).
+WATER_DENSITY_RANGE_KG_M3 = (950.0, 1100.0)
+#: Largest RAO grid (a typo such as n = 10**9 would exhaust the memory before any error).
+MAX_RAO_POINTS = 100_000
 
 
 def _read_sea(r: _Reader, sea) -> SeaSpec:
@@ -204,8 +214,8 @@ def _read_sea(r: _Reader, sea) -> SeaSpec:
     if second not in SECOND_ORDER:
         r.fail(f"{w}'second_order' must be one of {', '.join(SECOND_ORDER)}, got {second!r}")
     seed = sea.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        r.fail(f"{w}'seed' must be a non-negative integer, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 63:
+        r.fail(f"{w}'seed' must be a non-negative integer below 2**63, got {_short(seed)}")
     start = sea.get("start", "steady" if kind == "regular" else "rest")
     if start not in ("rest", "steady"):
         r.fail(f"{w}'start' must be 'rest' or 'steady', got {start!r}")
@@ -285,11 +295,7 @@ def read_platform(path) -> PlatformSpec:
     r = _Reader(path)
     if not path.is_file():
         r.fail("platform file not found")
-    try:
-        with path.open("rb") as handle:
-            doc = tomllib.load(handle)
-    except tomllib.TOMLDecodeError as error:
-        r.fail(f"not valid TOML: {error}")
+    doc = read_toml(path)
     r.unknown(doc, _TOP_KEYS, "")
     stem = doc.get("wamit")
     if not isinstance(stem, str) or not stem:
@@ -335,8 +341,8 @@ def read_platform(path) -> PlatformSpec:
         lo = r.number(rao, "omega_min_rad_s", "[rao] ", positive=True)
         hi = r.number(rao, "omega_max_rad_s", "[rao] ", positive=True)
         n = rao.get("n", 200)
-        if isinstance(n, bool) or not isinstance(n, int) or n < 2:
-            r.fail(f"[rao] 'n' must be an integer >= 2, got {n!r}")
+        if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= MAX_RAO_POINTS:
+            r.fail(f"[rao] 'n' must be an integer from 2 to {MAX_RAO_POINTS}, got {_short(n)}")
         if hi <= lo:
             r.fail("[rao] 'omega_max_rad_s' must exceed 'omega_min_rad_s'")
         rao_omega = np.linspace(lo, hi, n)
@@ -374,7 +380,8 @@ def read_platform(path) -> PlatformSpec:
         r.fail("'title' must be a string")
     return PlatformSpec(
         path=path, wamit_stem=wamit_stem, title=title,
-        density=r.number(doc, "water_density_kg_m3", default=1025.0, required=False, positive=True),
+        density=r.number(doc, "water_density_kg_m3", default=1025.0, required=False,
+                         minimum=WATER_DENSITY_RANGE_KG_M3[0], maximum=WATER_DENSITY_RANGE_KG_M3[1]),
         gravity=r.number(doc, "gravity_m_s2", default=9.80665, required=False, positive=True),
         depth=depth,
         ulen=r.number(doc, "ulen_m", default=1.0, required=False, positive=True),

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from tunnelid.errors import ChannelError, DataError, OptionError
+from tunnelid.io.validate import check_csv_header
 from tunnelid.io.openfast_out import read_openfast_output
 from tunnelid.io.units import UNIT_FACTORS, normalise_unit, to_si_factor
 
@@ -137,7 +138,8 @@ def _from_openfast(path: Path, mapping: dict, signals, optional) -> Prediction:
 def _from_csv(path: Path, mapping: dict, signals, optional) -> Prediction:
     source = str(path)
     try:
-        frame = pd.read_csv(path)
+        check_csv_header(path, error_type=DataError)
+        frame = pd.read_csv(path, encoding="utf-8-sig")
     except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
         raise DataError(f"cannot be read as CSV: {error}", file=source) from None
     frame.columns = [str(c).strip() for c in frame.columns]

@@ -21,16 +21,12 @@ InputError` naming the file and the key (``[[mode]] 2: frequency_hz`` for the se
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
-
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib
 
 from tunnelid.aero.stability import DOFS, SectionalStructure, StructuralMode
 from tunnelid.errors import InputError
+from tunnelid.io.validate import number as _validated_number
+from tunnelid.io.validate import read_toml
 
 __all__ = ["read_structure"]
 
@@ -38,18 +34,12 @@ _TOP_KEYS = ("chord_m", "air_density_kg_m3", "mass_kg_per_m", "inertia_kg_m2_per
 _MODE_KEYS = ("dof", "frequency_hz", "damping_ratio")
 
 
+#: Plausible air density [kg/m^3] (water, ~1000, is off by ~1000).
+AIR_DENSITY_RANGE_KG_M3 = (0.5, 2.0)
+
+
 def _number(table: dict, key: str, *, file, where: str, positive: bool = True) -> float:
-    if key not in table:
-        raise InputError(f"{where}: '{key}' is missing", file=file)
-    value = table[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(f"{where}: '{key}' must be a number, got {value!r}", file=file)
-    value = float(value)
-    if not math.isfinite(value):
-        raise InputError(f"{where}: '{key}' must be finite, got {value}", file=file)
-    if positive and value <= 0:
-        raise InputError(f"{where}: '{key}' must be positive, got {value:g}", file=file)
-    return value
+    return _validated_number(table, key, f"{where}:", file=file, positive=positive)
 
 
 def read_structure(path) -> tuple[SectionalStructure, dict]:
@@ -73,17 +63,17 @@ def read_structure(path) -> tuple[SectionalStructure, dict]:
     path = Path(path)
     if not path.is_file():
         raise InputError("structure file not found", file=str(path))
-    try:
-        with open(path, "rb") as handle:
-            document = tomllib.load(handle)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(f"not valid TOML ({error})", file=str(path)) from None
+    document = read_toml(path)
     file = str(path)
     unknown = sorted(set(document) - set(_TOP_KEYS) - {"mode", "title"})
     if unknown:
         raise InputError(f"unknown key(s) {', '.join(unknown)} (expected {', '.join(_TOP_KEYS)}, "
                          "title and [[mode]] tables)", file=file)
     values = {key: _number(document, key, file=file, where="top level") for key in _TOP_KEYS}
+    low, high = AIR_DENSITY_RANGE_KG_M3
+    if not low <= values["air_density_kg_m3"] <= high:
+        raise InputError(f"'air_density_kg_m3' {values['air_density_kg_m3']:g} is not air (expected {low:g}-{high:g}, "
+                         "about 1.2)", file=file)
     modes_raw = document.get("mode")
     if not isinstance(modes_raw, list) or not modes_raw:
         raise InputError("no [[mode]] table (a sectional model needs a heave and a pitch mode)", file=file)

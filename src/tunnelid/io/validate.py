@@ -22,7 +22,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 
 from tunnelid.errors import InputError
 
-__all__ = ["number", "integer", "read_toml", "read_text", "decode_error_message"]
+__all__ = ["number", "integer", "read_toml", "read_text", "decode_error_message", "check_csv_header"]
 
 _MISSING = object()
 
@@ -147,7 +147,7 @@ def number(table, key: str, where: str = "", *, file, required: bool = True, def
     value = table.get(key, _MISSING)
     if value is _MISSING:
         if required:
-            raise error_type(f"{where + ' ' if where else ''}has no '{key}'", file=file)
+            raise error_type(f"{where + ' ' if where else ''}missing '{key}'", file=file)
         return default
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise error_type(f"{label} must be a number, got {_describe(value)}", file=file)
@@ -200,10 +200,49 @@ def integer(table, key: str, where: str = "", *, file, required: bool = True, de
     value = table.get(key, _MISSING) if isinstance(table, dict) else _MISSING
     if value is _MISSING:
         if required:
-            raise error_type(f"{where + ' ' if where else ''}has no '{key}'", file=file)
+            raise error_type(f"{where + ' ' if where else ''}missing '{key}'", file=file)
         return default
     if isinstance(value, bool) or not isinstance(value, int):
         raise error_type(f"{label} must be an integer, got {_describe(value)}", file=file)
     if minimum is not None and value < minimum:
         raise error_type(f"{label} must be an integer >= {minimum}, got {value}", file=file)
     return value
+
+
+def check_csv_header(path, *, error_type=InputError, comment: str | None = None) -> list[str]:
+    """The header names of a comma-separated file, checked: decodable, no name twice.
+
+    pandas renames a repeated name (``value``, ``value.1``) and the first one would silently win;
+    here a repeat is an error naming the column.
+
+    Parameters
+    ----------
+    path : path-like
+        The CSV file.
+    error_type : type
+        The InputError subclass to raise.
+    comment : str, optional
+        Lines starting with it (after blanks) are skipped before the header.
+
+    Returns
+    -------
+    list of str
+        The stripped header names.
+    """
+    import csv
+
+    path = Path(path)
+    text = read_text(path, error_type=error_type)
+    for number_, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if not stripped or (comment and stripped.startswith(comment)):
+            continue
+        names = [name.strip() for name in next(csv.reader([line]))]
+        seen = {}
+        for index, name in enumerate(names):
+            if name in seen:
+                raise error_type(f"column '{name}' appears twice in the header (columns {seen[name] + 1} and "
+                                 f"{index + 1})", file=str(path), line=number_, column=name)
+            seen[name] = index
+        return names
+    raise error_type("is empty (no header line)", file=str(path))

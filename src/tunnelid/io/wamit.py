@@ -329,8 +329,13 @@ def read_wamit_1(path, *, rho: float = 1025.0, ulen: float = 1.0) -> WamitRadiat
 
     def added_mass_only(period):
         matrix = np.zeros((6, 6))
+        seen = np.zeros((6, 6), dtype=bool)
         for number, v in groups[period]:
             i, j = _dof(v[1], path, number), _dof(v[2], path, number)
+            if seen[i, j]:
+                raise DataError(f"pair ({i + 1},{j + 1}) repeated at period {period:g}", file=str(path),
+                                line=number)
+            seen[i, j] = True
             matrix[i, j] = v[3] * scale[i, j]
         return matrix
 
@@ -468,8 +473,28 @@ def read_wamit_hst(path, *, rho: float = 1025.0, ulen: float = 1.0,
             raise DataError(f"pair ({i + 1},{j + 1}) repeated", file=str(path), line=number)
         seen[i, j] = True
         stiffness[i, j] = v[2] * rho * gravity * ulen ** (radiation_exponent(i, j) - 1)
+    if not seen.all():
+        # WAMIT writes all 36 entries; a missing one read as zero would change the restoring
+        # (a missing C33 turns a 30 s heave period into 160 s without a word)
+        i, j = np.argwhere(~seen)[0]
+        raise DataError(f"no row for pair ({i + 1},{j + 1}) ({int((~seen).sum())} of the 36 I J pairs are "
+                        "missing; WAMIT writes all 36)", file=str(path))
+    _check_floating_restoring(stiffness, path)
     return WamitHydrostatics(stiffness=stiffness, rho=float(rho), ulen=float(ulen),
                              gravity=float(gravity), source=str(path))
+
+
+def _check_floating_restoring(stiffness: np.ndarray, path: Path) -> None:
+    """A floating body has heave restoring C33 > 0 (the waterplane) and roll/pitch restoring
+    C44, C55 != 0 (waterplane inertia + buoyancy moment; WAMIT's .hst may hold them negative when
+    the body's weight term is left to the mass properties, as for a spar)."""
+    if not stiffness[2, 2] > 0:
+        raise DataError(f"C33 = {stiffness[2, 2]:g}: a floating body's heave restoring (waterplane area) must "
+                        "be positive", file=str(path))
+    for k, name in ((3, "C44"), (4, "C55")):
+        if stiffness[k, k] == 0:
+            raise DataError(f"{name} = 0: a floating body has roll and pitch hydrostatic restoring",
+                            file=str(path))
 
 
 # ---------------------------------------------------------------------------------- .12d / .12s

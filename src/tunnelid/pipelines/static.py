@@ -26,6 +26,9 @@ from tunnelid.records.provenance import Provenance
 
 __all__ = ["StaticOptions", "StaticResult", "run", "COEFFICIENT_COLUMNS", "SLOPE_COLUMNS"]
 
+#: Fewest samples of a fixed-angle static run: the standard error divides by N_eff = N / tau, and
+#: tau (Geyer's initial monotone sequence) needs many lags; the same floor as a sweep bin's default.
+MIN_STATIC_SAMPLES = 64
 COEFFICIENT_COLUMNS = ("run_id", "mean_angle_deg", "wind_speed_m_s", "CD", "CL", "CM", "CD_se", "CL_se", "CM_se")
 SLOPE_COLUMNS = ("mean_angle_deg", "dCD_dalpha", "dCL_dalpha", "dCM_dalpha")
 #: Below this mean wind speed a static run counts as wind-off (an error). [m/s]
@@ -176,11 +179,17 @@ def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None) ->
                 sweeps[info.run_id] = reduced_pitch_rate(angle, data["time"].to_numpy(),
                                                          wind_speed=mean_speed, chord=chord)
             else:
+                if len(data) < MIN_STATIC_SAMPLES:
+                    raise DataError(f"{len(data)} samples: a fixed-angle static run needs at least "
+                                    f"{MIN_STATIC_SAMPLES} (the standard error needs the autocorrelation "
+                                    "time, estimated from many lags)", file=str(run_.path), run=info.run_id)
                 mean_angle = float(np.mean(angle)) if angle is not None else math.radians(info.mean_angle_deg)
                 estimate = fit_static_coefficients(wind_speed=wind, air_density=density, chord=chord,
                                                    angle_rad=mean_angle, **loads)
                 rows.append(_row(info, estimate, "fixed"))
         except DataError as error:
+            if error.file is not None:
+                raise
             raise DataError(str(error), file=str(run_.path), run=info.run_id) from None
     table = pd.DataFrame(rows)
     slope_frames = []
