@@ -414,7 +414,7 @@ def read_raw_columns(path: Path, columns) -> dict[str, np.ndarray]:
             raise DataError(message, file=str(path), line=line) from None
         except ValueError:
             result = _read_text_columns(path, columns, names, usecols)  # a non-numeric cell: say where
-        _check_short_lines(path, result, len(names))
+        _check_field_counts(path, len(names))
         return result
     if suffix in (".parquet", ".pq"):
         import pyarrow.parquet as pq
@@ -484,22 +484,31 @@ def _read_text_columns(path: Path, columns, names, usecols) -> dict[str, np.ndar
     return result
 
 
-def _check_short_lines(path: Path, result: dict, n_fields: int) -> None:
-    """A line with fewer fields than the header is damaged or truncated, not a gap (pandas reads NaN)."""
-    missing = None
-    for values in result.values():
-        nan = np.isnan(values)
-        if nan.any():
-            missing = nan if missing is None else (missing | nan)
-    if missing is None:
-        return
-    lines = [line for line in path.read_bytes().splitlines() if line.strip()]
-    for row in np.flatnonzero(missing):
-        if row + 1 < len(lines) and lines[row + 1].count(b",") + 1 < n_fields:
-            last = row + 2 == len(lines)
-            raise DataError(f"{lines[row + 1].count(b',') + 1} fields, the header has {n_fields} "
-                            f"({'truncated file' if last else 'truncated or damaged line'})",
-                            file=str(path), line=row + 2)
+def _check_field_counts(path: Path, n_fields: int) -> None:
+    """Every line has the header's number of fields: a short line is truncated or damaged (pandas
+    would read NaN, a "gap"), a long one has a stray delimiter (pandas would drop the extra fields)."""
+    data = path.read_bytes()
+    if b'"' not in data:  # vectorised: commas per line from the positions of the line ends
+        array = np.frombuffer(data, dtype=np.uint8)
+        ends = np.append(np.flatnonzero(array == 10), array.size)
+        commas = np.concatenate(([0], np.cumsum(array == 44)))[ends]
+        starts = np.concatenate(([0], ends[:-1] + 1))
+        per_line = np.diff(np.concatenate(([0], commas)))
+        content = (ends - starts) > 1  # a blank line, possibly with its carriage return
+        content &= ~((ends - starts == 1) & (array[np.minimum(starts, array.size - 1)] == 13))
+        if np.all(per_line[content] == n_fields - 1):
+            return
+    text = data.decode("utf-8-sig", errors="replace")
+    records = [(number, row) for number, row in enumerate(csv.reader(io.StringIO(text, newline="")), start=1)
+               if any(field.strip() for field in row)]
+    last = records[-1][0] if records else 0
+    for number, row in records[1:]:
+        if len(row) < n_fields:
+            what = "truncated file" if number == last else "truncated or damaged line"
+            raise DataError(f"{len(row)} fields, the header has {n_fields} ({what})", file=str(path), line=number)
+        if len(row) > n_fields:
+            raise DataError(f"{len(row)} fields, the header has {n_fields} (a stray delimiter?)",
+                            file=str(path), line=number)
 
 
 def _check_duplicates(path: Path, names) -> None:
@@ -578,6 +587,9 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
     except DataError as error:
         raise DataError(error.message, file=str(path), run=info.run_id,
                         column=error.column, line=error.line) from None
+    if min(len(values) for values in raw.values()) < 2:
+        raise DataError("the recording has fewer than two samples (a header without data?)", file=str(path),
+                        run=info.run_id)
     for column, values in raw.items():
         if np.isfinite(np.add.reduce(values)):
             continue  # one pass, no temporary: a NaN or an infinity anywhere makes the sum non-finite
