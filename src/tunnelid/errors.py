@@ -74,6 +74,8 @@ class InputError(TunnelidError, ValueError):
     """
 
     def __init__(self, message: str, *, file=None, run=None, column=None, line=None, channel=None):
+        # one line whatever a library put in its message (pyarrow's span several lines)
+        message = " ".join(part.strip() for part in str(message).splitlines() if part.strip())
         self.file, self.run, self.column, self.line, self.channel = file, run, column, line, channel
         self.message = message  # without the location, for a caller that re-raises with more of it
         loc = where(file=file, run=run, column=column, line=line, channel=channel)

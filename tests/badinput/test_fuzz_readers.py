@@ -1,0 +1,211 @@
+"""Property-based fuzzing of every reader of tunnelid.io with mutated real sample files.
+
+A random byte or line mutation of a real file must end in the package's own error type
+(:class:`tunnelid.errors.TunnelidError`) or in a successful read: never another exception, never a
+numpy RuntimeWarning. CI runs a bounded number of examples per reader; ``TUNNELID_FUZZ=long`` runs
+the on-demand long campaign (``TUNNELID_FUZZ_EXAMPLES`` per reader, default 800: >= 10^4 in all).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import tempfile
+import warnings
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from tunnelid.errors import TunnelidError
+
+LONG = os.environ.get("TUNNELID_FUZZ", "").lower() == "long"
+EXAMPLES = int(os.environ.get("TUNNELID_FUZZ_EXAMPLES", "800")) if LONG else 30
+FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=not LONG,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                       HealthCheck.function_scoped_fixture])
+
+#: Text that breaks parsers: non-numbers, overflowing numbers, separators, odd bytes.
+TOKENS = [b"", b"nan", b"NaN", b"inf", b"-inf", b"-1", b"0", b"1e400", b"-1e400", b"1" + b"0" * 400, b"abc",
+          b"\xff", b"\xef\xbb\xbf", b",", b";", b"\t", b'"', b"=", b"[", b"]", b"{", b"\r", b"\n", b"\x00",
+          b"true", b"-0.0", b"1e-320", b"1.5", b"7", b"999999999999999999999", b"#", b"  ", b"\xe9"]
+_SPLIT = re.compile(rb"([,\s=\[\]{}]+)")
+
+
+@st.composite
+def mutations(draw, data: bytes):
+    """A mutated copy of ``data``: byte edits or line edits (1 to 4 of them)."""
+    if draw(st.booleans()):
+        out = bytearray(data)
+        for _ in range(draw(st.integers(1, 4))):
+            if not out:
+                out += draw(st.binary(min_size=1, max_size=4))
+                continue
+            at = draw(st.integers(0, len(out) - 1))
+            op = draw(st.sampled_from(["replace", "insert", "delete", "truncate", "token"]))
+            if op == "replace":
+                out[at] = draw(st.integers(0, 255))
+            elif op == "insert":
+                out[at:at] = draw(st.binary(min_size=1, max_size=8))
+            elif op == "delete":
+                del out[at:at + draw(st.integers(1, 64))]
+            elif op == "truncate":
+                del out[at:]
+            else:
+                out[at:at] = draw(st.sampled_from(TOKENS))
+        return bytes(out)
+    lines = data.split(b"\n")
+    for _ in range(draw(st.integers(1, 4))):
+        if not lines:
+            break
+        k = draw(st.integers(0, len(lines) - 1))
+        op = draw(st.sampled_from(["delete", "duplicate", "swap", "field", "field", "truncate", "blank"]))
+        if op == "delete":
+            del lines[k]
+        elif op == "duplicate":
+            lines.insert(k, lines[k])
+        elif op == "swap":
+            j = draw(st.integers(0, len(lines) - 1))
+            lines[k], lines[j] = lines[j], lines[k]
+        elif op == "field":
+            parts = _SPLIT.split(lines[k])
+            slots = [i for i in range(0, len(parts), 2)]
+            i = draw(st.sampled_from(slots))
+            parts[i] = draw(st.sampled_from(TOKENS))
+            lines[k] = b"".join(parts)
+        elif op == "truncate":
+            lines[k] = lines[k][: draw(st.integers(0, max(0, len(lines[k]) - 1)))]
+            del lines[k + 1:]
+        else:
+            lines[k] = b""
+    return b"\n".join(lines)
+
+
+# ----------------------------------------------------------------------------------- the readers
+def _static_campaign(folder: Path):
+    from tunnelid.io.campaign import load_run, read_campaign
+
+    campaign = read_campaign(folder)
+    for info in campaign.runs:
+        load_run(campaign, info, signals=("lift", "drag", "moment"), optional=("wind_speed", "pitch"))
+
+
+def _hil_campaign(folder: Path):
+    from tunnelid.io.campaign import load_run, read_campaign
+
+    campaign = read_campaign(folder)
+    dofs = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+    for info in campaign.runs:
+        load_run(campaign, info, signals=dofs, optional=[f"acc_{d}" for d in dofs] + ["wave_elevation"],
+                 allow_missing=True)
+
+
+def _platform(folder: Path):
+    from tunnelid.io.platform import read_platform
+
+    read_platform(folder / "oc3_spar.toml")
+
+
+def _structure(folder: Path):
+    from tunnelid.io.structure import read_structure
+
+    read_structure(folder / "structure.toml")
+
+
+def _derivatives(folder: Path):
+    from tunnelid.io.derivative_table import read_derivative_table
+
+    read_derivative_table(folder / "derivatives.csv")
+
+
+def _wamit(name, reader):
+    def read(folder: Path):
+        from tunnelid.io import wamit
+
+        getattr(wamit, reader)(folder / name)
+    return read
+
+
+def _ss(folder: Path):
+    from tunnelid.io.openfast_ss import read_hydrodyn_ss
+
+    read_hydrodyn_ss(folder / "IEA-15-240-RWT-UMaineSemi.ss")
+
+
+def _openfast(name):
+    def read(folder: Path):
+        from tunnelid.io.openfast_out import read_openfast_output
+
+        read_openfast_output(folder / name)
+    return read
+
+
+def _prediction(folder: Path):
+    from tunnelid.io.prediction import load_prediction
+
+    load_prediction(folder / "Test25.out")
+
+
+#: reader name -> (base, file to mutate, the read)
+READERS = {
+    "campaign_toml": ("static", "campaign.toml", _static_campaign),
+    "runs_csv": ("static", "runs.csv", _static_campaign),
+    "raw_csv": ("static", "data/S_07.csv", _static_campaign),
+    "raw_parquet": ("static", "data/S_09.parquet", _static_campaign),
+    "hil_raw_csv": ("hil", "data/HIL01.csv", _hil_campaign),
+    "hil_campaign_toml": ("hil", "campaign.toml", _hil_campaign),
+    "platform_toml": ("platform", "oc3_spar.toml", _platform),
+    "structure_toml": ("flutter", "structure.toml", _structure),
+    "derivative_csv": ("flutter", "derivatives.csv", _derivatives),
+    "wamit_1": ("platform", "spar.1", _wamit("spar.1", "read_wamit_1")),
+    "wamit_3": ("platform", "spar.3", _wamit("spar.3", "read_wamit_3")),
+    "wamit_hst": ("platform", "spar.hst", _wamit("spar.hst", "read_wamit_hst")),
+    "wamit_12d": ("files", "IEA-15-240-RWT-UMaineSemi.12d", _wamit("IEA-15-240-RWT-UMaineSemi.12d", "read_wamit_12")),
+    "hydrodyn_ss": ("files", "IEA-15-240-RWT-UMaineSemi.ss", _ss),
+    "openfast_outb": ("files", "Test25.outb", _openfast("Test25.outb")),
+    "openfast_out": ("files", "Test25.out", _openfast("Test25.out")),
+    "prediction_out": ("files", "Test25.out", _prediction),
+}
+
+
+@pytest.fixture(scope="module")
+def work(bases):
+    """One scratch copy of every base (each example restores the mutated file afterwards)."""
+    from tunnelid.io.openfast_out import read_outb, write_out
+
+    root = Path(tempfile.mkdtemp(prefix="tunnelid-fuzz-"))
+    copies = {}
+    for name, base in bases.items():
+        copies[name] = root / name
+        shutil.copytree(base, copies[name])
+    outb = read_outb(copies["files"] / "Test25.outb")
+    write_out(copies["files"] / "Test25.out", outb)
+    yield copies
+    shutil.rmtree(root, ignore_errors=True)
+
+
+@pytest.mark.parametrize("reader", list(READERS))
+def test_mutated_files_end_in_tunnelid_errors(reader, work, corpus_counts):
+    base, rel, read = READERS[reader]
+    folder = work[base]
+    path = folder / rel
+    pristine = path.read_bytes()
+    read(folder)  # the pristine file reads
+
+    @FUZZ
+    @given(data=mutations(pristine))
+    def fuzz(data):
+        path.write_bytes(data)
+        corpus_counts["fuzz"] += 1
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", RuntimeWarning)
+                read(folder)
+        except TunnelidError as error:
+            assert "\n" not in str(error), f"a multi-line message: {error}"
+        finally:
+            path.write_bytes(pristine)
+
+    fuzz()
