@@ -142,6 +142,32 @@ def _openfast(name):
     return read
 
 
+def _capytaine(folder: Path):
+    from tunnelid.io.capytaine import read_capytaine
+
+    read_capytaine(folder / "spar.nc")
+
+
+def _write_capytaine(path: Path, wamit_1: Path) -> None:
+    """A Capytaine-like radiation dataset (NetCDF 3) of the spar's .1 file."""
+    import numpy as np
+    import xarray as xr
+
+    from tunnelid.io.platform import DOF_NAMES
+    from tunnelid.io.wamit import read_wamit_1
+
+    data = read_wamit_1(wamit_1)
+    omega = np.concatenate([[0.0], data.omega])
+    added = np.concatenate([data.added_mass_zero[None], data.added_mass])
+    damping = np.concatenate([np.zeros((1, 6, 6)), data.damping])
+    names = [n.capitalize() for n in DOF_NAMES]
+    dims = ("omega", "radiating_dof", "influenced_dof")
+    xr.Dataset({"added_mass": (dims, np.swapaxes(added, 1, 2)),
+                "radiation_damping": (dims, np.swapaxes(damping, 1, 2))},
+               coords={"omega": omega, "radiating_dof": names, "influenced_dof": names, "rho": 1025.0}
+               ).to_netcdf(path, engine="scipy")
+
+
 def _prediction(folder: Path):
     from tunnelid.io.prediction import load_prediction
 
@@ -167,6 +193,7 @@ READERS = {
     "openfast_outb": ("files", "Test25.outb", _openfast("Test25.outb")),
     "openfast_out": ("files", "Test25.out", _openfast("Test25.out")),
     "prediction_out": ("files", "Test25.out", _prediction),
+    "capytaine_nc": ("files", "spar.nc", _capytaine),
 }
 
 
@@ -182,6 +209,7 @@ def work(bases):
         shutil.copytree(base, copies[name])
     outb = read_outb(copies["files"] / "Test25.outb")
     write_out(copies["files"] / "Test25.out", outb)
+    _write_capytaine(copies["files"] / "spar.nc", copies["platform"] / "spar.1")
     yield copies
     shutil.rmtree(root, ignore_errors=True)
 
