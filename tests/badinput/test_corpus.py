@@ -284,6 +284,19 @@ def _other_cases() -> list[Case]:
     cases = [Case(f"floater-{n}", "platform", mu, cu) for n, mu, cu in floater]
     cases += [Case(f"radiation-{n}", "radiation", mu, cu) for n, mu, cu in radiation]
     cases += [Case(f"flutter-{n}", "flutter", mu, cu) for n, mu, cu in flutter]
+    options = [
+        ("forced", ("--harmonics", "0"), "harmonics"), ("forced", ("--settle-tolerance", "-1"), "settle"),
+        ("forced", ("--loads", "lift,foo"), "foo"), ("forced", ("--frequency-tolerance", "nan"), "frequency"),
+        ("static", ("--slope-points", "1"), "slope"), ("static", ("--bin-width", "0"), "bin"),
+        ("static", ("--bin-width", "nan"), "bin"), ("viv", ("--min-cycles", "-5"), "cycles"),
+        ("flutter", ("--speeds", "a:b"), "--speeds"), ("flutter", ("--speeds", "150:5:10"), "--speeds"),
+        ("radiation", ("--max-order", "0"), "max-order"), ("platform", ("--radiation-target", "2"), "radiation-target"),
+        ("hil", ("--dofs", "foo"), "foo"), ("hil", ("--max-nrmse", "abc"), "nrmse"),
+        ("gust", ("--resolution", "0"), "resolution"), ("gust", ("--noise-levels", "x"), "noise"),
+    ]
+    for k, (base, extra, culprit) in enumerate(options):
+        cases.append(Case(f"{base}-option_{extra[0].strip('-').replace('-', '_')}_{k}", base, m.nothing, (culprit,),
+                          extra=extra, pre_output=k % 2 == 0))
     # the output option: -o an existing file, before any reduction
     for base in ("static", "flutter"):
         cases.append(Case(f"{base}-output_is_a_file", base, m.nothing, ("out",), output_is_file=True))
@@ -324,7 +337,7 @@ def test_bad_input_is_one_clean_line(case, bases, tmp_path, capsys, corpus_count
     folder, out = _prepare(case, bases, tmp_path)
     before_inputs = _digest(folder)
     before_output = _digest(out) if out.is_dir() else (out.read_bytes() if out.exists() else None)
-    argv = ARGV[case.base](folder, out)
+    argv = ARGV[case.base](folder, out) + list(case.extra)
     if case.id in SUBPROCESS:
         env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
         done = subprocess.run([sys.executable, "-m", "tunnelid", *argv], capture_output=True, text=True, env=env,
