@@ -404,7 +404,7 @@ def read_raw_columns(path: Path, columns) -> dict[str, np.ndarray]:
         try:
             fast = pd.read_csv(path, usecols=usecols, engine="c", dtype=float, on_bad_lines="error",
                                encoding="utf-8-sig")
-            fast.columns = names_of(fast, names, usecols)
+            fast.columns = _names_of(fast, names, usecols)
             result = {column: fast[column].to_numpy(dtype=float) for column in columns}
         except pd.errors.ParserError as error:
             raise DataError(f"malformed or truncated CSV: {error}", file=str(path)) from None
@@ -458,7 +458,7 @@ def _csv_header(path: Path) -> str:
         raise DataError(message.replace(" at offset", " of the header at offset"), file=str(path), line=1) from None
 
 
-def names_of(frame: pd.DataFrame, names, usecols) -> list[str]:
+def _names_of(frame: pd.DataFrame, names, usecols) -> list[str]:
     """The stripped header names of the columns pandas read (in the file's order)."""
     return [names[index] for index in sorted(usecols)] if len(frame.columns) == len(usecols) else \
         [str(c).strip() for c in frame.columns]
@@ -468,9 +468,12 @@ def _read_text_columns(path: Path, columns, names, usecols) -> dict[str, np.ndar
     try:
         frame = pd.read_csv(path, usecols=usecols, engine="c", dtype=str, keep_default_na=False,
                             encoding="utf-8-sig")
-    except (pd.errors.ParserError, UnicodeDecodeError) as error:
+    except (pd.errors.ParserError, UnicodeDecodeError, ValueError) as error:
         raise DataError(f"malformed CSV: {error}", file=str(path)) from None
-    frame.columns = names_of(frame, names, usecols)
+    frame.columns = _names_of(frame, names, usecols)
+    missing = [column for column in columns if column not in frame.columns]
+    if missing:
+        raise DataError(f"malformed CSV header (column '{missing[0]}' not found when read as text)", file=str(path))
     result = {}
     for column in columns:
         text = frame[column]
@@ -488,14 +491,15 @@ def _check_field_counts(path: Path, n_fields: int) -> None:
     """Every line has the header's number of fields: a short line is truncated or damaged (pandas
     would read NaN, a "gap"), a long one has a stray delimiter (pandas would drop the extra fields)."""
     data = path.read_bytes()
-    if b'"' not in data:  # vectorised: commas per line from the positions of the line ends
+    if data and b'"' not in data:  # vectorised: commas per line from the positions of the line ends
         array = np.frombuffer(data, dtype=np.uint8)
         ends = np.append(np.flatnonzero(array == 10), array.size)
         commas = np.concatenate(([0], np.cumsum(array == 44)))[ends]
         starts = np.concatenate(([0], ends[:-1] + 1))
         per_line = np.diff(np.concatenate(([0], commas)))
-        content = (ends - starts) > 1  # a blank line, possibly with its carriage return
-        content &= ~((ends - starts == 1) & (array[np.minimum(starts, array.size - 1)] == 13))
+        length = ends - starts
+        carriage = (length > 0) & (array[np.clip(ends - 1, 0, array.size - 1)] == 13)
+        content = (length - carriage) > 0  # a blank line, possibly with its carriage return, has no fields
         if np.all(per_line[content] == n_fields - 1):
             return
     text = data.decode("utf-8-sig", errors="replace")

@@ -24,6 +24,7 @@ FAST v8.16 User's Guide, NREL 2016); read here from the file format alone.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -124,10 +125,16 @@ def read_outb(path) -> OpenFastOutput:
         raise DataError(f"implausible header (FileID {file_id}, {n_channels} channels, {n_steps} steps)",
                         file=str(path))
     first, second = (float(v) for v in reader.take("<f8", 2))
+    if not (math.isfinite(first) and math.isfinite(second)) or (file_id == 1 and first == 0):
+        raise DataError(f"implausible time scale/offset ({first!r}, {second!r}): damaged header", file=str(path))
     compressed = file_id != 3
     if compressed:
-        scale = reader.take("<f4", n_channels).astype(float)
-        offset = reader.take("<f4", n_channels).astype(float)
+        with np.errstate(invalid="ignore"):  # a damaged file may hold signalling NaNs; checked below
+            scale = reader.take("<f4", n_channels).astype(float)
+            offset = reader.take("<f4", n_channels).astype(float)
+        if not (np.all(np.isfinite(scale)) and np.all(scale != 0) and np.all(np.isfinite(offset))):
+            raise DataError("a channel scale is zero or not finite, or an offset not finite: damaged header",
+                            file=str(path))
     description_length = int(reader.take("<i4")[0])
     if not 0 <= description_length < 100_000:
         raise DataError(f"implausible description length {description_length}", file=str(path))
