@@ -396,7 +396,10 @@ def read_raw_columns(path: Path, columns) -> dict[str, np.ndarray]:
     suffix = path.suffix.lower()
     if suffix == ".csv":
         header_line = _csv_header(path)
-        names = [name.strip() for name in next(csv.reader([header_line]))] if header_line.strip() else []
+        try:
+            names = [name.strip() for name in next(csv.reader([header_line]))] if header_line.strip() else []
+        except csv.Error as error:  # e.g. a lone carriage return inside the header line
+            raise DataError(f"malformed header line: {error}", file=str(path), line=1) from None
         _check_duplicates(path, names)
         present = {name: index for index, name in enumerate(names)}
         _check_columns(path, columns, present, hint=_delimiter_hint(header_line) if len(names) == 1 else "")

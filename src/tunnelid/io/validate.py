@@ -237,7 +237,10 @@ def check_csv_header(path, *, error_type=InputError, comment: str | None = None)
         stripped = line.strip()
         if not stripped or (comment and stripped.startswith(comment)):
             continue
-        names = [name.strip() for name in next(csv.reader([line]))]
+        try:
+            names = [name.strip() for name in next(csv.reader([line]))]
+        except csv.Error as error:
+            raise error_type(f"malformed header line: {error}", file=str(path), line=number_) from None
         seen = {}
         for index, name in enumerate(names):
             if name in seen:
