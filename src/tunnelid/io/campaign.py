@@ -7,21 +7,21 @@ and the raw-file formats: what leaves it is canonical (SI, tunnel axes, loads pe
 
 from __future__ import annotations
 
+import csv
+import io
 import math
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-try:  # Python 3.11+
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
-
 from tunnelid.errors import CampaignError, ChannelError, DataError
 from tunnelid.io import lab, recordings
 from tunnelid.io.balance import parse_balances
 from tunnelid.io.units import UNIT_FACTORS, to_si_factor
+from tunnelid.io.recordings.csv import _delimiter_hint
+from tunnelid.io.validate import decode_error_message, number, read_text, read_toml
 from tunnelid.records.campaign import (
     CANONICAL_SIGNALS,
     DOFS,
@@ -30,8 +30,12 @@ from tunnelid.records.campaign import (
     Campaign,
     ChannelSpec,
     ModelGeometry,
+    QuasiSteadyTable,
     Run,
     RunInfo,
+    ScalingTable,
+    TurbulenceTable,
+    VivTable,
 )
 
 __all__ = ["read_campaign", "load_run", "read_raw_columns", "air_density_dry"]
@@ -64,107 +68,159 @@ def air_density_dry(*, temperature_c: float, pressure_pa: float) -> float:
 
 
 # ----------------------------------------------------------------------------- campaign.toml
-def _positive(table: dict, key: str, where: str, *, required: bool = False):
-    value = table.get(key)
-    if value is None:
-        if required:
-            raise CampaignError(f"{where} has no '{key}'", file="campaign.toml")
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise CampaignError(f"{where} '{key}' must be a positive number, got {value!r}", file="campaign.toml")
-    return float(value)
-
-
-def _parse_model(settings: dict) -> ModelGeometry | None:
+def _parse_model(settings: dict, file: str) -> ModelGeometry | None:
     table = settings.get("model")
     if table is None:
         return None
     if not isinstance(table, dict):
-        raise CampaignError("[model] must be a table", file="campaign.toml")
+        raise CampaignError("[model] must be a table", file=file)
     keys = ("chord_m", "span_m", "depth_m", "mass_kg_per_m", "inertia_kg_m2_per_m")
     unknown = sorted(set(table) - set(keys))
     if unknown:
         raise CampaignError(f"[model] has unknown key(s) {', '.join(unknown)}; expected {', '.join(keys)}",
-                            file="campaign.toml")
-    return ModelGeometry(**{key: _positive(table, key, "[model]") for key in keys})
+                            file=file)
+    return ModelGeometry(**{key: number(table, key, "[model]", file=file, required=False, positive=True,
+                                        error_type=CampaignError) for key in keys})
 
 
-def _parse_density(settings: dict) -> float | None:
+#: Plausible air density of a wind tunnel [kg/m^3]: outside it the value is not air (water is
+#: ~1000, i.e. off by ~1000; g/m^3 or g/cm^3 slips give 1200 or 0.0012).
+AIR_DENSITY_RANGE_KG_M3 = (0.5, 2.0)
+
+
+def _parse_density(settings: dict, file: str) -> float | None:
     table = settings.get("air")
     if table is None:
         return None
+    if not isinstance(table, dict):
+        raise CampaignError("[air] must be a table", file=file)
+    low, high = AIR_DENSITY_RANGE_KG_M3
     if "density_kg_m3" in table:
         if "temperature_c" in table or "pressure_pa" in table:
             raise CampaignError("[air] gives density_kg_m3 and temperature/pressure: give one or the other",
-                                file="campaign.toml")
-        return _positive(table, "density_kg_m3", "[air]")
-    if "temperature_c" in table or "pressure_pa" in table:
-        pressure = _positive(table, "pressure_pa", "[air]", required=True)
-        temperature = table.get("temperature_c")
-        if isinstance(temperature, bool) or not isinstance(temperature, (int, float)) or not -60 < temperature < 80:
-            raise CampaignError(f"[air] 'temperature_c' must be a temperature in °C, got {temperature!r}",
-                                file="campaign.toml")
-        return air_density_dry(temperature_c=float(temperature), pressure_pa=pressure)
-    return None
+                                file=file)
+        density = number(table, "density_kg_m3", "[air]", file=file, positive=True, error_type=CampaignError)
+    elif "temperature_c" in table or "pressure_pa" in table:
+        pressure = number(table, "pressure_pa", "[air]", file=file, positive=True, error_type=CampaignError)
+        temperature = number(table, "temperature_c", "[air]", file=file, minimum=-60.0, maximum=80.0,
+                             error_type=CampaignError)
+        density = air_density_dry(temperature_c=temperature, pressure_pa=pressure)
+    else:
+        return None
+    if not low <= density <= high:
+        raise CampaignError(f"[air] density {density:.4g} kg/m^3 is not air (expected {low:g}-{high:g} kg/m^3, "
+                            "about 1.2; check the unit, or pressure_pa in Pa)", file=file)
+    return density
 
 
-def _parse_channels(settings: dict) -> dict[str, ChannelSpec]:
+def _parse_quasi_steady(settings: dict, file: str) -> QuasiSteadyTable | None:
+    table = settings.get("quasi_steady")
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise CampaignError("[quasi_steady] must be a table", file=file)
+    keys = [f.name for f in fields(QuasiSteadyTable)]
+    unknown = sorted(set(table) - set(keys))
+    if unknown:
+        raise CampaignError(f"[quasi_steady] has unknown key(s) {', '.join(unknown)}; expected {', '.join(keys)}",
+                            file=file)
+    return QuasiSteadyTable(**{key: number(table, key, "[quasi_steady]", file=file, error_type=CampaignError)
+                               for key in keys})
+
+
+def _parse_turbulence(settings: dict, file: str) -> TurbulenceTable | None:
+    table = settings.get("turbulence")
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise CampaignError("[turbulence] must be a table", file=file)
+    return TurbulenceTable(probe_upstream_m=number(table, "probe_upstream_m", "[turbulence]", file=file,
+                                                   required=False, error_type=CampaignError))
+
+
+def _parse_viv(settings: dict, file: str) -> VivTable:
+    table = settings.get("viv", {})
+    if not isinstance(table, dict):
+        raise CampaignError("[viv] must be a table", file=file)
+    choice = table.get("scruton_reference", "depth")
+    if choice not in ("depth", "chord"):
+        raise CampaignError(f"[viv] scruton_reference must be 'depth' or 'chord', got {choice!r}", file=file)
+    return VivTable(scruton_reference=choice)
+
+
+def _parse_scaling(settings: dict, file: str) -> ScalingTable | None:
+    table = settings.get("scaling")
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise CampaignError("[scaling] must be a table", file=file)
+    return ScalingTable(length_scale=number(table, "length_scale", "[scaling]", file=file, required=False,
+                                            positive=True, error_type=CampaignError))
+
+
+def _parse_channels(settings: dict, file: str) -> dict[str, ChannelSpec]:
     table = settings.get("channels", {})
     if not isinstance(table, dict):
-        raise CampaignError("[channels] must be a table", file="campaign.toml")
+        raise CampaignError("[channels] must be a table", file=file)
     channels = {}
     for name, entry in table.items():
         if name not in CANONICAL_SIGNALS:
             raise ChannelError(f"unknown canonical signal; expected one of {', '.join(sorted(CANONICAL_SIGNALS))}",
-                               file="campaign.toml", channel=name)
+                               file=file, channel=name)
         if not isinstance(entry, dict):
-            raise ChannelError("must be a table like { column = \"t\", unit = \"s\" }", file="campaign.toml", channel=name)
+            raise ChannelError("must be a table like { column = \"t\", unit = \"s\" }", file=file, channel=name)
         if name == "time" and "waveform" in entry:
-            channels[name] = _waveform_time(entry)
+            channels[name] = _waveform_time(entry, file)
             continue
         if ("column" in entry) == ("columns" in entry):
-            raise ChannelError("give exactly one of 'column' or 'columns'", file="campaign.toml", channel=name)
+            raise ChannelError("give exactly one of 'column' or 'columns'", file=file, channel=name)
         columns = entry.get("columns", [entry.get("column")])
         if isinstance(columns, str):
             columns = [columns]
-        if not columns or not all(isinstance(c, str) and c for c in columns):
-            raise ChannelError("column names must be non-empty strings", file="campaign.toml", channel=name)
+        if not isinstance(columns, list) or not columns or not all(isinstance(c, str) and c.strip() for c in columns):
+            raise ChannelError("column names must be non-empty strings", file=file, channel=name)
+        columns = [c.strip() for c in columns]
+        if len(set(columns)) != len(columns):
+            raise ChannelError(f"a column is listed twice in {columns} (it would be summed twice)",
+                               file=file, channel=name)
         if "unit" not in entry:
-            raise ChannelError("has no 'unit'", file="campaign.toml", channel=name)
+            raise ChannelError("has no 'unit'", file=file, channel=name)
         unit = entry["unit"]
+        if not isinstance(unit, str):
+            raise ChannelError(f"'unit' must be a text like \"mm\", got {unit!r}", file=file, channel=name)
         kind = CANONICAL_SIGNALS[name]
         try:
             scale = to_si_factor(unit, kind)
         except KeyError:
             raise ChannelError(f"unknown unit '{unit}'; known units: {', '.join(UNIT_FACTORS)}",
-                               file="campaign.toml", channel=name) from None
+                               file=file, channel=name) from None
         except ValueError as error:
-            raise ChannelError(str(error), file="campaign.toml", channel=name) from None
+            raise ChannelError(str(error), file=file, channel=name) from None
         sign = entry.get("sign", 1)
-        if sign not in (1, -1) or isinstance(sign, bool):
-            raise ChannelError(f"'sign' must be 1 or -1, got {sign!r}", file="campaign.toml", channel=name)
+        if isinstance(sign, bool) or sign not in (1, -1):
+            raise ChannelError(f"'sign' must be 1 or -1, got {sign!r}", file=file, channel=name)
         unknown = sorted(set(entry) - {"column", "columns", "unit", "sign", "delay_s"})
         if unknown:
-            raise ChannelError(f"unknown key(s) {', '.join(unknown)}", file="campaign.toml", channel=name)
+            raise ChannelError(f"unknown key(s) {', '.join(unknown)}", file=file, channel=name)
         delay = entry.get("delay_s", 0.0)
         if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not math.isfinite(delay):
-            raise ChannelError(f"'delay_s' must be a number of seconds, got {delay!r}", file="campaign.toml", channel=name)
+            raise ChannelError(f"'delay_s' must be a number of seconds, got {delay!r}", file=file, channel=name)
         channels[name] = ChannelSpec(name=name, columns=tuple(columns), unit=str(unit), sign=float(sign), scale=scale,
                                      delay_s=float(delay))
     return channels
 
 
-def _waveform_time(entry: dict) -> ChannelSpec:
+def _waveform_time(entry: dict, file: str) -> ChannelSpec:
     """``time = { waveform = "Group/Channel" }``: the time base from a TDMS channel's properties."""
     waveform = entry["waveform"]
     if not isinstance(waveform, str) or not waveform:
-        raise ChannelError("'waveform' must name a channel \"Group/Channel\"", file="campaign.toml", channel="time")
+        raise ChannelError("'waveform' must name a channel \"Group/Channel\"", file=file, channel="time")
     unknown = sorted(set(entry) - {"waveform", "unit"})
     if unknown:
-        raise ChannelError(f"with 'waveform', time takes no key(s) {', '.join(unknown)}", file="campaign.toml",
+        raise ChannelError(f"with 'waveform', time takes no key(s) {', '.join(unknown)}", file=file,
                            channel="time")
     if entry.get("unit", "s") != "s":
-        raise ChannelError("a waveform time base is in s", file="campaign.toml", channel="time")
+        raise ChannelError("a waveform time base is in s", file=file, channel="time")
     return ChannelSpec(name="time", columns=(), unit="s", waveform=waveform)
 
 
@@ -184,76 +240,116 @@ def _optional_text(value: str) -> str | None:
     return value or None
 
 
-def _parse_number(value: str, column: str, line: int) -> float | None:
+def _parse_number(value: str, column: str, line: int, file: str) -> float | None:
     value = value.strip()
     if not value:
         return None
     try:
         number = float(value)
     except ValueError:
-        raise CampaignError(f"'{value}' is not a number", file="runs.csv", line=line, column=column) from None
+        raise CampaignError(f"'{value}' is not a number", file=file, line=line, column=column) from None
     if not math.isfinite(number):
-        raise CampaignError(f"'{value}' is not a finite number", file="runs.csv", line=line, column=column)
+        raise CampaignError(f"'{value}' is not a finite number", file=file, line=line, column=column)
     return number
+
+
+#: Characters a run_id may not hold: it names output files and figures on every system.
+_BAD_RUN_ID_CHARACTERS = set('/\\:*?"<>|')
+
+
+def _check_run_id(run_id: str, file: str, line: int) -> None:
+    bad = sorted({c for c in run_id if c in _BAD_RUN_ID_CHARACTERS or ord(c) < 32})
+    if bad or run_id in (".", ".."):
+        shown = " ".join(repr(c) for c in bad) or repr(run_id)
+        raise CampaignError(f"run_id '{run_id}' holds {shown}, which cannot be part of a file name",
+                            file=file, line=line, column="run_id")
+
+
+def _csv_rows(path: Path, error_type) -> tuple[list[str], list[tuple[int, list[str]]]]:
+    """Header and (line, fields) of a small comma-separated text table, checked field by field."""
+    text = read_text(path, error_type=error_type)
+    rows = []
+    try:
+        reader = csv.reader(io.StringIO(text, newline=""))
+        records = [(reader.line_num, row) for row in reader]
+    except csv.Error as error:
+        raise error_type(f"cannot be read as CSV: {error}", file=str(path)) from None
+    records = [(line, row) for line, row in records if any(field.strip() for field in row)]
+    if not records:
+        raise error_type("is empty (no header line)", file=str(path))
+    header_line, header = records[0][0], [field.strip() for field in records[0][1]]
+    seen = {}
+    for index, name in enumerate(header):
+        if name in seen:
+            raise error_type(f"column '{name}' appears twice in the header (columns {seen[name] + 1} and "
+                             f"{index + 1})", file=str(path), line=header_line, column=name)
+        seen[name] = index
+    for line, row in records[1:]:
+        if len(row) != len(header):
+            what = "truncated or damaged line" if len(row) < len(header) else "a stray delimiter?"
+            raise error_type(f"{len(row)} fields, the header has {len(header)} ({what})",
+                             file=str(path), line=line)
+        rows.append((line, row))
+    return header, rows
 
 
 def _parse_runs(root: Path) -> tuple[RunInfo, ...]:
     path = root / "runs.csv"
+    file = str(path)
     if not path.is_file():
-        raise CampaignError("the campaign folder has no runs.csv", file=str(path))
-    try:
-        table = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
-        raise CampaignError(f"cannot be read as CSV: {error}", file=str(path)) from None
-    table.columns = [str(c).strip() for c in table.columns]
+        raise CampaignError("the campaign folder has no runs.csv", file=file)
+    header, records = _csv_rows(path, CampaignError)
     for column in ("run_id", "kind", "file"):
-        if column not in table.columns:
-            raise CampaignError(f"has no '{column}' column (columns: {', '.join(table.columns)})",
-                                file=str(path), column=column)
+        if column not in header:
+            hint = _delimiter_hint(",".join(header)) if len(header) == 1 else ""
+            raise CampaignError(f"has no '{column}' column (columns: {', '.join(header)}){hint}",
+                                file=file, column=column)
     runs = []
-    for index, row in enumerate(table.to_dict("records")):
-        line = index + 2
+    for line, fields_ in records:
+        row = dict(zip(header, fields_))
         run_id = row["run_id"].strip()
         if not run_id:
-            raise CampaignError("empty run_id", file=str(path), line=line, column="run_id")
+            raise CampaignError("empty run_id", file=file, line=line, column="run_id")
+        _check_run_id(run_id, file, line)
         kind = row["kind"].strip()
         if kind not in RUN_KINDS:
             raise CampaignError(f"unknown kind '{kind}'; expected one of {', '.join(RUN_KINDS)}",
-                                file=str(path), line=line, column="kind")
-        file = row["file"].strip()
-        if not file:
-            raise CampaignError("empty file", file=str(path), line=line, column="file")
-        raw = root / file
+                                file=file, line=line, column="kind")
+        raw_file = row["file"].strip()
+        if not raw_file:
+            raise CampaignError("empty file", file=file, line=line, column="file")
+        raw = root / raw_file
         file_format = _optional_text(row.get("format", ""))
         if file_format is not None and file_format not in recordings.FORMATS:
             raise CampaignError(f"unknown recording format '{file_format}'; known: {', '.join(recordings.FORMATS)}",
-                                file=str(path), line=line, column="format")
+                                file=file, line=line, column="format")
         if file_format is None and raw.suffix.lower() not in _RAW_SUFFIXES:
-            raise CampaignError(f"raw file '{file}' is of no known recording format (suffixes: "
-                                f"{', '.join(_RAW_SUFFIXES)})", file=str(path), line=line, column="file")
+            raise CampaignError(f"raw file '{raw_file}' is of no known recording format (suffixes: "
+                                f"{', '.join(_RAW_SUFFIXES)})", file=file, line=line, column="file")
         if not raw.is_file():
-            raise CampaignError(f"raw file '{file}' does not exist", file=str(path), line=line, column="file")
-        numbers = {c: _parse_number(row.get(c, ""), c, line) for c in _NUMERIC_RUN_COLUMNS}
+            raise CampaignError(f"raw file '{raw_file}' does not exist", file=file, line=line, column="file")
+        numbers = {c: _parse_number(row.get(c, ""), c, line, file) for c in _NUMERIC_RUN_COLUMNS}
         dof = _optional_text(row.get("dof", ""))
         if kind in ("forced", "tare", "viv", "decay"):
             if dof not in DOFS:
                 raise CampaignError(f"a {kind} run needs dof = heave, pitch or sway, got '{dof or ''}'",
-                                    file=str(path), line=line, column="dof")
+                                    file=file, line=line, column="dof")
         sweep = _optional_text(row.get("sweep", ""))
         if sweep is not None and sweep not in ("up", "down"):
-            raise CampaignError(f"sweep must be 'up' or 'down', got '{sweep}'", file=str(path), line=line, column="sweep")
-        extra = {c: row[c] for c in table.columns if c not in _RUN_COLUMNS}
+            raise CampaignError(f"sweep must be 'up' or 'down', got '{sweep}'", file=file, line=line, column="sweep")
+        extra = {c: row[c] for c in header if c not in _RUN_COLUMNS}
         runs.append(RunInfo(
-            run_id=run_id, kind=kind, file=file, line=line, dof=dof,
+            run_id=run_id, kind=kind, file=raw_file, line=line, dof=dof,
             frequency_hz=numbers["frequency_hz"], amplitude=numbers["amplitude"],
             mean_angle_deg=numbers["mean_angle_deg"] or 0.0, wind_speed_m_s=numbers["wind_speed_m_s"],
             tare_run=_optional_text(row.get("tare_run", "")), decay_run=_optional_text(row.get("decay_run", "")),
             sweep=sweep, extra=extra, zero_run=_optional_text(row.get("zero_run", "")),
             zero_run_after=_optional_text(row.get("zero_run_after", "")),
             **_zero_segments(row, path, line), file_format=file_format,
+            runs_file=file,
         ))
     if not runs:
-        raise CampaignError("lists no runs", file=str(path))
+        raise CampaignError("lists no runs", file=file)
     return tuple(runs)
 
 
@@ -261,7 +357,7 @@ def _zero_segments(row: dict, path: Path, line: int) -> dict:
     """runs.csv ``zero_before_s`` / ``zero_after_s``: wind-off segments of the run's own record [s]."""
     out = {}
     for key, other in (("zero_before_s", "zero_run"), ("zero_after_s", "zero_run_after")):
-        value = _parse_number(row.get(key, ""), key, line)
+        value = _parse_number(row.get(key, ""), key, line, str(path))
         if value is not None and not value > 0:
             raise CampaignError(f"{key} must be a positive duration in s, got {value:g}", file=str(path), line=line,
                                 column=key)
@@ -271,46 +367,65 @@ def _zero_segments(row: dict, path: Path, line: int) -> dict:
     return out
 
 
+def _campaign_root(path) -> Path:
+    root = Path(path)
+    if root.is_file():
+        if root.name.lower() == "campaign.toml":
+            return root.parent  # the campaign.toml of a folder: read the folder
+        raise CampaignError("is a file: give the campaign folder (holding campaign.toml and runs.csv)",
+                            file=str(root))
+    if not root.is_dir():
+        raise CampaignError("campaign folder does not exist", file=str(root))
+    return root
+
+
 def read_campaign(path) -> Campaign:
     """Read and validate a campaign folder (not the raw files: see :func:`load_run`).
 
     Parameters
     ----------
     path : str or Path
-        The campaign folder holding campaign.toml and runs.csv.
+        The campaign folder holding campaign.toml and runs.csv (its campaign.toml is accepted
+        too and stands for its folder).
 
     Returns
     -------
     Campaign
-        The validated campaign (settings, runs, channels), raw data not yet loaded.
+        The validated campaign (settings, typed tables, runs, channels), raw data not yet loaded.
 
     Raises
     ------
     CampaignError, ChannelError
         With the file, line, column or channel at fault.
     """
-    root = Path(path)
-    if not root.is_dir():
-        raise CampaignError("campaign folder does not exist", file=str(root))
-    settings = _read_toml(root / "campaign.toml")
+    root = _campaign_root(path)
+    toml_path = root / "campaign.toml"
+    file = str(toml_path)
+    if not toml_path.is_file():
+        raise CampaignError("the campaign folder has no campaign.toml", file=file)
+    settings = read_toml(toml_path, error_type=CampaignError)
     balance = settings.get("balance", {})
+    if not isinstance(balance, dict):
+        raise CampaignError("[balance] must be a table", file=file)
     axes = balance.get("axes", "wind")
     if axes not in ("wind", "body"):
-        raise CampaignError(f"[balance] axes must be 'wind' or 'body', got {axes!r}", file="campaign.toml")
+        raise CampaignError(f"[balance] axes must be 'wind' or 'body', got {axes!r}", file=file)
     total = balance.get("pitch_is_total_angle", False)
     if not isinstance(total, bool):
-        raise CampaignError("[balance] pitch_is_total_angle must be true or false", file="campaign.toml")
+        raise CampaignError("[balance] pitch_is_total_angle must be true or false", file=file)
     title = settings.get("title", root.name)
-    channels = _parse_channels(settings)
+    channels = _parse_channels(settings, file)
     balances = parse_balances(settings)
     doubled = [name for name in SPAN_LOADS if name in channels] if balances else []
     if doubled:
         raise CampaignError(f"[[balances]] give the loads: [channels] must not map {', '.join(doubled)} as well",
-                            file="campaign.toml")
+                            file=file)
     return Campaign(
-        root=root, title=str(title), settings=settings, model=_parse_model(settings),
-        air_density_kg_m3=_parse_density(settings), balance_axes=axes, pitch_is_total_angle=total,
+        root=root, title=str(title), settings=settings, model=_parse_model(settings, file),
+        air_density_kg_m3=_parse_density(settings, file), balance_axes=axes, pitch_is_total_angle=total,
         channels=channels, runs=_parse_runs(root), balances=balances,
+        quasi_steady=_parse_quasi_steady(settings, file), turbulence=_parse_turbulence(settings, file),
+        viv=_parse_viv(settings, file), scaling=_parse_scaling(settings, file),
     )
 
 
@@ -383,16 +498,23 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
     for name in wanted:
         if name not in campaign.channels and name not in from_balances:
             raise ChannelError(f"the run needs channel '{name}' but [channels] has no such entry",
-                               file="campaign.toml", run=info.run_id, channel=name)
+                               file=campaign.toml_file, run=info.run_id, channel=name)
     columns = [column for name in wanted if name not in from_balances for column in campaign.channels[name].columns]
     inputs = [column for balance in balances for column in balance.inputs]
     raw = _read_run_columns(campaign, info, path, columns + inputs, wanted, balances)
+    if raw and min(len(values) for values in raw.values()) < 2:
+        raise DataError("the recording has fewer than two samples (a header without data?)", file=str(path),
+                        run=info.run_id)
     for column, values in raw.items():
         if np.isfinite(np.add.reduce(values)):
             continue  # one pass, no temporary: a NaN or an infinity anywhere makes the sum non-finite
         missing = np.isnan(values)
         if missing.all():
             raise DataError("the column holds no numbers", file=str(path), run=info.run_id, column=column)
+        infinite = np.isinf(values)
+        if infinite.any():  # never a dropout: an overflow or a logger's error code
+            raise DataError("infinite values", file=str(path), run=info.run_id, column=column,
+                            line=_first_bad_line(infinite))
         if missing.any() and not allow_missing:
             raise DataError("empty or NaN cells (a gap in the recording)", file=str(path), run=info.run_id,
                             column=column, line=_first_bad_line(missing))
@@ -471,7 +593,8 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
         if name in signals_si:
             signals_si[name] = signals_si[name] - np.nanmean(signals_si[name])
     frame = pd.DataFrame({name: signals_si[name] for name in wanted}, copy=False)
-    return Run(info=info, data=frame, path=path)
+    wind_columns = campaign.channels["wind_speed"].columns if "wind_speed" in campaign.channels else ()
+    return Run(info=info, data=frame, path=path, runs_file=campaign.runs_file, wind_speed_columns=wind_columns)
 
 
 def _read_run_columns(campaign: Campaign, info: RunInfo, path: Path, columns, wanted, balances) -> dict:
@@ -487,8 +610,8 @@ def _read_run_columns(campaign: Campaign, info: RunInfo, path: Path, columns, wa
         if owner is None:
             balance = next((b.name for b in balances if error.column in b.inputs), "?")
             owner = f"input of balance '{balance}'"
-        if message.startswith("column '"):
-            message = f"column '{error.column}' of {owner} is not in the file"
+        if message.startswith("column '") and " is not in the file" in message:
+            message = f"column '{error.column}' of {owner} is not in the file{getattr(error, 'hint', '')}"
         else:
             message = f"{message} ({owner})"
         raise ChannelError(message, file=str(path), run=info.run_id, channel=channel, column=error.column) from None

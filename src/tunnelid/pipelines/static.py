@@ -29,6 +29,9 @@ from tunnelid.pipelines.contract import ResultContract, merge_options
 
 __all__ = ["StaticOptions", "StaticResult", "run", "COEFFICIENT_COLUMNS", "SLOPE_COLUMNS"]
 
+#: Fewest samples of a fixed-angle static run: the standard error divides by N_eff = N / tau, and
+#: tau (Geyer's initial monotone sequence) needs many lags; the same floor as a sweep bin's default.
+MIN_STATIC_SAMPLES = 64
 COEFFICIENT_COLUMNS = ("run_id", "mean_angle_deg", "wind_speed_m_s", "CD", "CL", "CM", "CD_se", "CL_se", "CM_se")
 SLOPE_COLUMNS = ("mean_angle_deg", "dCD_dalpha", "dCL_dalpha", "dCM_dalpha")
 #: Below this mean wind speed a static run counts as wind-off (an error). [m/s]
@@ -126,12 +129,11 @@ def _row(info: RunInfo, estimate: StaticCoefficients, kind: str) -> dict:
 
 
 def _wind(run, info: RunInfo):
-    if "wind_speed" in run.data.columns:
-        return run.data["wind_speed"].to_numpy()
-    if info.wind_speed_m_s is None or not info.wind_speed_m_s > 0:
+    speed = run.wind_speed(series=True)
+    if not speed.from_channel and not speed.value > 0:
         raise CampaignError("a static run needs a wind_speed channel or a positive wind_speed_m_s",
-                            file="runs.csv", run=info.run_id, line=info.line, column="wind_speed_m_s")
-    return info.wind_speed_m_s
+                            run=info.run_id, **speed.where)
+    return speed.value
 
 
 def _angle(campaign: Campaign, info: RunInfo, run) -> np.ndarray | None:
@@ -205,7 +207,7 @@ def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None, **
         campaign = read_campaign(campaign)
     runs = campaign.runs_of_kind("static")
     if not runs:
-        raise CampaignError("the run log has no static runs", file="runs.csv")
+        raise CampaignError("the run log has no static runs", file=campaign.runs_file)
     chord = campaign.require_model("chord_m").chord_m
     density = campaign.require_density()
     iterable = progress(runs) if progress is not None else runs
@@ -232,11 +234,17 @@ def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None, **
                 sweeps[info.run_id] = reduced_pitch_rate(angle, data["time"].to_numpy(),
                                                          wind_speed=mean_speed, chord=chord)
             else:
+                if len(data) < MIN_STATIC_SAMPLES:
+                    raise DataError(f"{len(data)} samples: a fixed-angle static run needs at least "
+                                    f"{MIN_STATIC_SAMPLES} (the standard error needs the autocorrelation "
+                                    "time, estimated from many lags)", file=str(run_.path), run=info.run_id)
                 mean_angle = float(np.mean(angle)) if angle is not None else math.radians(info.mean_angle_deg)
                 estimate = fit_static_coefficients(wind_speed=wind, air_density=density, chord=chord,
                                                    angle_rad=mean_angle, **loads)
                 rows.append(_row(info, estimate, "fixed"))
         except DataError as error:
+            if error.file is not None:
+                raise
             raise DataError(str(error), file=str(run_.path), run=info.run_id) from None
     table = pd.DataFrame(rows)
     table = _with_flow_conditions(campaign, table)
@@ -250,7 +258,7 @@ def run(campaign, options: StaticOptions = StaticOptions(), *, progress=None, **
             slope_frames.append(_slopes_frame(bins, options, run_id))
     if not slope_frames:
         raise DataError("slopes need static coefficients at two angles at least (fixed runs or a sweep)",
-                        file="runs.csv")
+                        file=campaign.runs_file)
     slopes = pd.concat(slope_frames, ignore_index=True)
     provenance = Provenance(
         method="static coefficients: ratio of mean load to mean dynamic pressure, standard errors from "

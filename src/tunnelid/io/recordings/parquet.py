@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tunnelid.errors import DataError
+from tunnelid.errors import ChannelError, DataError
 from tunnelid.io.recordings._common import missing
 
 __all__ = ["FORMAT", "SUFFIXES", "read", "list_channels"]
@@ -64,6 +64,13 @@ def read(path: Path, columns) -> dict[str, np.ndarray]:
     """
     parquet = _open(path)
     names = parquet.schema_arrow.names
+    seen = set()
+    for name in (str(n).strip() for n in names):
+        if name in seen:
+            raise ChannelError(f"column '{name}' appears twice in the schema: which one is meant?",
+                               file=str(path), column=name)
+        seen.add(name)
+    columns = list(dict.fromkeys(columns))
     for column in columns:
         if column not in names:
             raise missing(path, column, names)
