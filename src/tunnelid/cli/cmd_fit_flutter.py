@@ -81,4 +81,10 @@ def handle(args) -> int:
         warnings = int((result.quality_frame()["severity"] == "warning").sum())
         print(f"{len(result.runs)} forced runs, {len(table)} derivatives -> {args.output}"
               f" ({warnings} quality warnings in quality{suffix})")
+        quality = result.quality_frame()
+        for convention in ("total", "relative"):
+            read = quality[quality["check"] == f"pitch_angle_{convention}"]
+            if len(read):
+                print(f"pitch channel read as the {convention} angle in {len(read)} runs "
+                      f"(e.g. {read['message'].iloc[0]})")
     return 0

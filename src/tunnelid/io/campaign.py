@@ -19,6 +19,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 from tunnelid.errors import CampaignError, ChannelError, DataError
+from tunnelid.io.pitch_angle import PitchAngleResolution, resolve_pitch_angle
 from tunnelid.io.units import UNIT_FACTORS, to_si_factor
 from tunnelid.records.campaign import (
     CANONICAL_SIGNALS,
@@ -366,7 +367,10 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
     -------
     Run
         Canonical signals: SI, tunnel axes (balance rotated from body to wind axes when
-        ``[balance] axes = "body"``), tunnel loads per unit span, u and w as fluctuations.
+        ``[balance] axes = "body"``), tunnel loads per unit span, u and w as fluctuations. When the
+        pitch angle matters (body axes, static runs) the pitch channel is resolved as total or
+        relative (:mod:`tunnelid.io.pitch_angle`) and returned as the motion about
+        ``mean_angle_deg``; ``Run.pitch_angle`` says how it was read.
     """
     wanted = list(dict.fromkeys(["time", *signals]))
     for name in optional:
@@ -435,13 +439,26 @@ def load_run(campaign: Campaign, info: RunInfo, *, signals, optional=(), allow_m
         span = campaign.require_model("span_m").span_m
         for name in span_loads:
             signals_si[name] /= span
+    pitch_angle = None
+    if "pitch" in signals_si and (rotate or info.kind == "static"):
+        pitch_angle = _canonical_pitch(campaign, info, signals_si, path)
     if rotate:
         _body_to_wind(campaign, info, signals_si)
     for name in ("u", "w"):
         if name in signals_si:
             signals_si[name] = signals_si[name] - np.nanmean(signals_si[name])
     frame = pd.DataFrame({name: signals_si[name] for name in wanted}, copy=False)
-    return Run(info=info, data=frame, path=path)
+    return Run(info=info, data=frame, path=path, pitch_angle=pitch_angle)
+
+
+def _canonical_pitch(campaign: Campaign, info: RunInfo, signals_si: dict, path) -> PitchAngleResolution:
+    """Resolve what the pitch channel records and make it the motion about ``mean_angle_deg``."""
+    declared = campaign.settings.get("balance", {}).get("pitch_is_total_angle")
+    resolution = resolve_pitch_angle(signals_si["pitch"], mean_angle_deg=info.mean_angle_deg,
+                                     declared_total=declared, run=info.run_id, file=str(path))
+    if resolution.convention == "total":
+        signals_si["pitch"] = signals_si["pitch"] - math.radians(info.mean_angle_deg)
+    return resolution
 
 
 def _body_to_wind(campaign: Campaign, info: RunInfo, signals_si: dict) -> None:
@@ -449,12 +466,12 @@ def _body_to_wind(campaign: Campaign, info: RunInfo, signals_si: dict) -> None:
 
     Body axes turn with the model: with the angle of attack theta (nose up), the chordwise force
     F_x and the normal force F_z give D = F_x cos(theta) + F_z sin(theta) and
-    L = -F_x sin(theta) + F_z cos(theta). theta = mean angle + pitch motion, or the pitch signal
-    alone when ``[balance] pitch_is_total_angle = true``.
+    L = -F_x sin(theta) + F_z cos(theta). theta = mean angle + pitch motion (the pitch channel is
+    already the motion about the mean: :func:`_canonical_pitch`).
     """
     mean = math.radians(info.mean_angle_deg)
     if "pitch" in signals_si:
-        theta = signals_si["pitch"] if campaign.pitch_is_total_angle else mean + signals_si["pitch"]
+        theta = mean + signals_si["pitch"]
     else:
         theta = np.full_like(signals_si["drag"], mean)
     cos, sin = np.cos(theta), np.sin(theta)

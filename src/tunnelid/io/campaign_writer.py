@@ -34,11 +34,15 @@ class SyntheticRun:
         may include the mean).
     shares : dict of str to sequence of float
         For channels summed from several columns: each column's share of the total.
+    body_angle : ndarray, optional
+        The true angle of attack the body-axis balance turns with [rad]; by default the one the
+        campaign's settings imply (mean angle + pitch, or pitch alone when it is the total angle).
     """
 
     row: dict
     signals: dict
     shares: dict = field(default_factory=dict)
+    body_angle: np.ndarray | None = None
 
 
 def _toml_value(value) -> str:
@@ -142,6 +146,8 @@ def write_campaign(folder, *, settings: dict, channels: dict, runs, file_format:
             mean = math.radians(float(row.get("mean_angle_deg") or 0.0))
             pitch = signals.get("pitch", 0.0)
             theta = pitch if total_angle else mean + pitch
+            if run.body_angle is not None:
+                theta = np.asarray(run.body_angle, dtype=float)
             drag, lift = signals["drag"], signals["lift"]
             # inverse of the reader's body-to-wind rotation
             signals["drag"] = drag * np.cos(theta) - lift * np.sin(theta)

@@ -209,6 +209,18 @@ def _quality(info: RunInfo, reduction, aero, options: FlutterOptions, mismatch, 
     return findings
 
 
+def _pitch_angle_findings(*runs) -> list:
+    """quality.csv rows saying how the reader read each run's pitch channel (total or relative)."""
+    findings = []
+    for run in runs:
+        resolution = run.pitch_angle
+        if resolution is not None:
+            findings.append(QualityFinding.of(run.info.run_id, f"pitch_angle_{resolution.convention}",
+                                              resolution.channel_mean_deg, resolution.declared_mean_deg,
+                                              resolution.message, warn=False))
+    return findings
+
+
 def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     chord = campaign.require_model("chord_m", "span_m").chord_m
     density = campaign.require_density()
@@ -242,6 +254,7 @@ def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     amplitude = float(abs(reduction.fit.fundamental[0]))
     tare_amp_ratio = abs(tare_reduction.fit.fundamental[0]) / amplitude - 1
     findings = _quality(info, reduction, aero, options, mismatch, tare_reduction, tare_amp_ratio)
+    findings.extend(_pitch_angle_findings(run, tare_run))
     result = RunDerivatives(run_id=info.run_id, dof=info.dof, mean_angle_deg=info.mean_angle_deg,
                             frequency_hz=reduction.frequency, wind_speed_m_s=wind_speed,
                             reduced_velocity=estimate.reduced_velocity, K=estimate.K, amplitude=amplitude,

@@ -102,8 +102,9 @@ def _wind(run, info: RunInfo):
 def _angle(campaign: Campaign, info: RunInfo, run) -> np.ndarray | None:
     if "pitch" not in run.data.columns:
         return None
-    pitch = run.data["pitch"].to_numpy()
-    return pitch if campaign.pitch_is_total_angle else math.radians(info.mean_angle_deg) + pitch
+    # the reader returns the pitch channel as the motion about the mean angle (total or relative
+    # encoder resolved by tunnelid.io.pitch_angle)
+    return math.radians(info.mean_angle_deg) + run.data["pitch"].to_numpy()
 
 
 def _slopes_frame(rows: pd.DataFrame, options: StaticOptions, source: str) -> pd.DataFrame:

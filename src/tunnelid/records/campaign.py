@@ -263,11 +263,15 @@ class Run:
         One column per canonical signal (SI, tunnel axes; tunnel loads per unit span), ``time`` [s].
     path : Path
         The raw file.
+    pitch_angle : PitchAngleResolution or None
+        How the reader decided what the pitch channel records (total angle or motion about
+        ``mean_angle_deg``), when the angle mattered (body axes, static runs); None otherwise.
     """
 
     info: RunInfo
     data: pd.DataFrame
     path: Path
+    pitch_angle: object = None
 
     def __post_init__(self):
         if "time" not in self.data.columns:

@@ -106,6 +106,8 @@ class ForcedCampaignSpec:
     motion_noise: float = 2e-6                # RMS encoder noise [m or rad]
     frequency_offset: float = 0.002           # actual/nominal - 1 of the actuator frequency
     body_axes: bool = False
+    pitch_encoder: str = "relative"           # "total": the pitch channel reads mean angle + motion
+    declare_pitch_encoder: bool = False       # write [balance] pitch_is_total_angle (else the reader infers it)
     file_format: str = "csv"
     single_precision: bool = False
     seed: int = 0
@@ -228,6 +230,10 @@ def write_forced_campaign(folder, spec: ForcedCampaignSpec = ForcedCampaignSpec(
                 signals["drag"] = drag + noise * rng.standard_normal(n)
                 signals["moment"] = moment + noise * 0.05 * rng.standard_normal(n)
                 signals["wind_speed"] = speed
+                mean_angle = math.radians(spec.mean_angle_deg)
+                body_angle = mean_angle + signals["pitch"]
+                if spec.pitch_encoder == "total":
+                    signals["pitch"] = signals["pitch"] + mean_angle
                 share = float(np.clip(0.5 + 0.05 * rng.standard_normal(), 0.3, 0.7))
                 this_id = run_id if wind else run_id.replace("F_", "T_")
                 row = {
@@ -241,7 +247,8 @@ def write_forced_campaign(folder, spec: ForcedCampaignSpec = ForcedCampaignSpec(
                 }
                 runs.append(SyntheticRun(row=row, signals=signals,
                                          shares={"lift": (share, 1 - share), "drag": (1 - share, share),
-                                                 "moment": (share, 1 - share)}))
+                                                 "moment": (share, 1 - share)},
+                                         body_angle=body_angle))
     settings = {
         "title": "Virtual tunnel: forced-motion campaign",
         "model": {"chord_m": spec.chord, "span_m": spec.span, "mass_kg_per_m": spec.mass_per_length,
@@ -249,5 +256,9 @@ def write_forced_campaign(folder, spec: ForcedCampaignSpec = ForcedCampaignSpec(
         "air": {"temperature_c": 20.0, "pressure_pa": spec.air_density * 287.05 * 293.15},
         "balance": {"axes": "body" if spec.body_axes else "wind"},
     }
+    if spec.pitch_encoder not in ("relative", "total"):
+        raise ValueError(f"pitch_encoder must be 'relative' or 'total', got {spec.pitch_encoder!r}")
+    if spec.declare_pitch_encoder:
+        settings["balance"]["pitch_is_total_angle"] = spec.pitch_encoder == "total"
     return write_campaign(folder, settings=settings, channels=LAB_CHANNELS, runs=runs, file_format=spec.file_format,
                           single_precision=spec.single_precision)
