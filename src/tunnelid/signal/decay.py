@@ -20,7 +20,7 @@ decrement); the averaging method, e.g. Nayfeh & Mook (1979), Nonlinear Oscillati
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -28,7 +28,7 @@ from scipy.signal import find_peaks
 
 from tunnelid.signal.frequency import coarse_frequency, refine_frequency
 
-__all__ = ["DecayError", "DecayFit", "fit_free_decay", "peak_decrements"]
+__all__ = ["DecayError", "DecayFit", "fit_free_decay", "peak_decrements", "find_release", "ambient_floor"]
 
 
 class DecayError(ValueError):
@@ -59,6 +59,12 @@ class DecayFit:
         Damping against amplitude from the log decrement of the peaks (:func:`peak_decrements`).
     linear_damping_ratio : float
         ζ of the best purely exponential envelope (s = 0) over the same window, for comparison. [-]
+    release : int
+        First sample after the hold (0 when the record starts with the release), from
+        :func:`find_release`.
+    ambient_floor : float
+        Peak height below which the record is the ambient tail (0 when it has none), from
+        :func:`ambient_floor`. [unit of the signal]
     """
 
     natural_frequency: float
@@ -75,6 +81,8 @@ class DecayFit:
     peak_amplitude: np.ndarray
     peak_damping_ratio: np.ndarray
     linear_damping_ratio: float
+    release: int = 0
+    ambient_floor: float = 0.0
 
     def damping_at(self, amplitude):
         """ζ(A) = ζ_0 + s A. [-]
@@ -117,6 +125,80 @@ def _noise_rms(time, values, frequency, tail_fraction):
         return float(np.std(values[first:]))
     r = np.concatenate(residuals)
     return float(np.sqrt(np.mean(r**2) * per_cycle / (per_cycle - 3)))
+
+
+def find_release(values) -> int:
+    """First sample of the free decay: the end of a hold before the release (0 when there is none).
+
+    A model held at a displacement (by hand or a magnet) sits at its largest excursion from the
+    equilibrium until it is let go. The equilibrium is the median of the record's last tenth; the
+    release is the end of the first contiguous stretch whose excursion is at least 90 % of the
+    largest one, when that stretch lasts longer than the half cycles after it (a hold); a
+    stretch shorter than that is a peak (the record starts with the release): 0.
+
+    Parameters
+    ----------
+    values : array_like
+        The whole record (hold, release, ringing, tail), no NaN. [any]
+
+    Returns
+    -------
+    int
+        Index of the last sample of the hold stretch (within the first 0.07 cycle after the
+        release, where the excursion falls below 90 %): ``values[release:]`` is the ringing.
+    """
+    x = np.asarray(values, float)
+    deviation = x - np.median(x[-max(16, len(x) // 10):])
+    excursion = np.abs(deviation)
+    large = excursion >= 0.9 * excursion.max()
+    first = int(np.argmax(large))
+    after = np.flatnonzero(~large[first:])
+    end = first + int(after[0]) - 1 if after.size else first
+    # a hold lasts longer than the half cycles that follow it; a peak (a record starting at the
+    # release, or a growing oscillation) does not, and is left to the decay fit
+    sign = np.sign(deviation[end:])
+    crossings = np.flatnonzero(sign[:-1] * sign[1:] < 0)[:11]
+    if crossings.size < 3:
+        return end
+    half_cycle = float(np.median(np.diff(crossings)))
+    return end if end - first + 1 > half_cycle else 0
+
+
+def ambient_floor(peak_heights, *, tail_fraction: float = 0.1) -> float:
+    """Peak height of an ambient tail (the model back at rest, excited by the tunnel or the floor).
+
+    The tail (the last ``tail_fraction`` of the peaks, at least 8) is ambient when its peaks no
+    longer decay — the least-squares slope of their logarithm against the peak number is not
+    significantly negative (above minus two standard errors) — although the record as a whole
+    has decayed by more than a factor 5. The log-peaks of a decay above its noise lie on a smooth
+    curve whose slope is known far better than that, so a clean decay is not cut. The floor is
+    three times the tail's largest peak: below it, the ambient response is not small against the
+    decay.
+
+    Parameters
+    ----------
+    peak_heights : array_like
+        Successive positive peak heights above the equilibrium. [any]
+    tail_fraction : float
+        Share of the peaks that forms the tail.
+
+    Returns
+    -------
+    float
+        The floor (0 when the tail still decays). [unit of the peaks]
+    """
+    a = np.asarray(peak_heights, float)
+    count = max(8, int(round(tail_fraction * a.size)))
+    if a.size < 3 * count or not np.all(a[-count:] > 0):
+        return 0.0
+    tail = np.log(a[-count:])
+    k = np.arange(count, dtype=float)
+    slope, intercept = np.polyfit(k, tail, 1)
+    residual = tail - (intercept + slope * k)
+    slope_se = math.sqrt(float(residual @ residual) / (count - 2) / float(np.sum((k - k.mean()) ** 2)))
+    decaying = slope < -2 * slope_se
+    decayed = np.max(a[: max(2, a.size // 10)]) > 5 * np.exp(np.mean(tail))
+    return 0.0 if decaying or not decayed else float(3 * a[-count:].max())
 
 
 def peak_decrements(peak_heights, *, cycles: int = 4):
@@ -173,7 +255,8 @@ def fit_free_decay(time, values, *, frequency_guess: float | None = None, noise_
     Parameters
     ----------
     time, values : ndarray
-        The free response after release. [s], [any]
+        The free response: a hold before the release and an ambient tail after the decay are
+        found and left out (:func:`find_release`, :func:`ambient_floor`). [s], [any]
     frequency_guess : float, optional
         Rough natural frequency (default: the spectral peak). [Hz]
     noise_floor_factor : float
@@ -197,6 +280,16 @@ def fit_free_decay(time, values, *, frequency_guess: float | None = None, noise_
     values = np.asarray(values, float)
     if len(time) < 16:
         raise DecayError(f"only {len(time)} samples: not a decay record")
+    release = find_release(values)
+    if len(time) - release < 16:
+        raise DecayError("the record ends where the hold ends: no free decay after the release")
+    fit = _fit_from_release(time[release:], values[release:], frequency_guess, noise_floor_factor, min_cycles,
+                            decrement_cycles)
+    return replace(fit, start=fit.start + release, stop=fit.stop + release, release=release)
+
+
+def _fit_from_release(time, values, frequency_guess, noise_floor_factor, min_cycles, decrement_cycles) -> DecayFit:
+    # the frequency of the ringing alone: a hold left in would dominate the spectrum
     frequency = coarse_frequency(time, values - values.mean()) if frequency_guess is None else float(frequency_guess)
     duration = time[-1] - time[0]
     if not frequency > 0 or duration * frequency < min_cycles:
@@ -213,7 +306,8 @@ def fit_free_decay(time, values, *, frequency_guess: float | None = None, noise_
     peak_t, peak_h = peak_t[release:], peak_h[release:]
     # the noise: the spread of the record about a sinusoid fitted cycle by cycle over its last tenth
     noise = _noise_rms(time, values, frequency, tail_fraction=0.1)
-    above = peak_h > noise_floor_factor * max(noise, 1e-300)
+    ambient = ambient_floor(peak_h)
+    above = peak_h > max(noise_floor_factor * max(noise, 1e-300), ambient)
     last = 0
     while last + 1 < len(peak_h) and above[last + 1]:
         last += 1
@@ -264,5 +358,5 @@ def fit_free_decay(time, values, *, frequency_guess: float | None = None, noise_
         damping_slope=float(slope_value), damping_slope_se=float(slope_se),
         initial_amplitude=float(a0), offset=float(offset), start=start, stop=stop,
         residual_rms=float(math.sqrt(s2)), peak_amplitude=amp_d, peak_damping_ratio=zeta_d,
-        linear_damping_ratio=float(linear.x[4]),
+        linear_damping_ratio=float(linear.x[4]), ambient_floor=ambient,
     )

@@ -25,12 +25,13 @@ locked when one wake oscillator runs at the structure's frequency (zero crossing
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from tunnelid.io.campaign_writer import SyntheticRun, write_campaign
+from tunnelid.synth.imperfections import CLEAN, Imperfections, apply_imperfections
 
 __all__ = [
     "VIV_LAB_CHANNELS",
@@ -92,6 +93,7 @@ class VivCampaignSpec:
     single_precision: bool = False       # raw signals (not time) as 32-bit floats (smaller files)
     record_wind_speed: bool = True       # False: no pitot channel (the run log's wind_speed_m_s is used)
     unsettled_runs: tuple = ()           # run_ids recorded from rest, no pre-roll (a run cut before it settles)
+    imperfections: Imperfections = CLEAN  # a dirty rig (tunnelid.synth.imperfections): hold, ambient tail, ...
 
 
 @dataclass(frozen=True)
@@ -420,6 +422,8 @@ def write_viv_campaign(folder, spec: VivCampaignSpec = VivCampaignSpec()):
                    "wind_speed": 0.02 * np.abs(rng.standard_normal(len(t)))}
         row = {"run_id": f"D{c + 1}", "kind": "decay", "file": f"data/D{c + 1}", "dof": "heave",
                "wind_speed_m_s": 0.0, "decay_run": "", "sweep": "", "configuration": f"C{c + 1}"}
+        signals = apply_imperfections(signals, replace(spec.imperfections, seed=spec.imperfections.seed + c),
+                                      kind="decay")
         runs.append(SyntheticRun(row=row, signals=signals))
     for sim in simulated:
         n = len(sim.time)
@@ -428,6 +432,8 @@ def write_viv_campaign(folder, spec: VivCampaignSpec = VivCampaignSpec()):
         row = {"run_id": sim.run_id, "kind": "viv", "file": f"data/{sim.run_id}", "dof": "heave",
                "wind_speed_m_s": round(sim.wind_speed, 3), "decay_run": f"D{sim.configuration + 1}",
                "sweep": sim.sweep, "configuration": f"C{sim.configuration + 1}"}
+        signals = apply_imperfections(signals, replace(spec.imperfections, seed=spec.imperfections.seed + 1000 + len(runs)),
+                                      kind="viv")
         runs.append(SyntheticRun(row=row, signals=signals))
     settings = {
         "title": "Virtual tunnel: VIV of a twin-box section (two shedding mechanisms)",

@@ -1,0 +1,239 @@
+"""A dirty virtual tunnel: the imperfections of real rigs, applied to a run's canonical signals.
+
+The clean generators of :mod:`tunnelid.synth` make the signals a perfect rig would record;
+:func:`apply_imperfections` turns them into what a lab's acquisition system records, one
+switchable imperfection at a time (every field of :class:`Imperfections` defaults to "off").
+It is called by the generators on the canonical signals of every run (forced, tare, static,
+gust, viv, decay, hil) just before they are written, so the reader and the pipelines see the
+dirt through the whole io layer. Typical magnitudes (model-scale section and HIL rigs):
+
+==========================  ==========================================================================
+imperfection                typical magnitude
+==========================  ==========================================================================
+sensor lag                  anti-alias / conditioning filters: Butterworth order 1-4, corner 5-20 x the
+                            highest frequency of interest (a 2nd-order 100 Hz filter lags 2 Hz by
+                            ~1.6°); different conditioning per channel: 0.5-5 ms between channels
+balance cross-talk          0.1-2 % of one component into another (lift into drag, drag into moment)
+zero offset                 0.1-2 % of full scale (strain gauges after mounting, encoder zero)
+slow drift                  0.1-1 % of full scale over a run (temperature of the gauges)
+mains hum                   50 Hz (or 60 Hz), 0.01-0.5 % of full scale, harmonics at 150 Hz
+quantisation                16-bit converter over ±10 V: ~3e-5 of full scale per count
+clipping                    a channel whose range was set too small: cut at ± its range
+dropped samples             0.01-0.1 % of samples, single or bursts (NaN gaps, or the last value
+                            repeated by the logger)
+timestamp jitter            software-timed acquisition: 0.01-1 ms RMS per sample
+decay hold                  a model held by hand or a magnet for 1-10 s before the release
+ambient tail                the model back at rest, excited by the tunnel floor: 0.5-5 % of the
+                            release amplitude, narrow-band at the natural frequency
+==========================  ==========================================================================
+
+What tunnelid detects or corrects, and what must be declared instead, is in docs/dirty_records.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+from scipy import signal as sps
+
+__all__ = ["Imperfections", "apply_imperfections", "CLEAN"]
+
+
+def _frozen(mapping) -> Mapping:
+    return MappingProxyType(dict(mapping))
+
+
+@dataclass(frozen=True)
+class Imperfections:
+    """Which imperfections a run gets, and how large (all off by default).
+
+    Channel-keyed fields map canonical signal names (``lift``, ``pitch``, ``heave`` ...) to a value
+    in the signal's SI unit (loads per unit span).
+
+    Attributes
+    ----------
+    sensor_lag : mapping of str to (int, float)
+        Channel -> (Butterworth order, corner frequency [Hz]) of a causal anti-alias filter: a
+        phase lag of that channel against the others.
+    crosstalk : mapping of (str, str) to float
+        (into, from) -> fraction of channel ``from`` that appears in channel ``into``. [-]
+    zero_offset : mapping of str to float
+        Channel -> constant added (a balance zero that moved). [SI]
+    drift : mapping of str to float
+        Channel -> linear drift from the start to the end of the record. [SI]
+    mains_hum : mapping of str to float
+        Channel -> amplitude of a ``mains_frequency`` sinusoid. [SI]
+    mains_frequency : float
+        [Hz]
+    quantisation : mapping of str to float
+        Channel -> converter step (values rounded to multiples of it). [SI]
+    clipping : mapping of str to float
+        Channel -> range: values beyond ±range are cut to it. [SI]
+    dropped_fraction : float
+        Share of the samples dropped (all channels but time). [-]
+    dropped_mode : {"nan", "repeat"}
+        A dropped sample is an empty cell, or the logger repeats the previous value.
+    timestamp_jitter : float
+        RMS error of each recorded time stamp (kept increasing). [s]
+    decay_hold : float
+        Seconds of hold at the release displacement prepended to decay records. [s]
+    hold_noise : mapping of str to float
+        Channel -> RMS of the sensor noise during the hold (the clean generator's noise level). [SI]
+    ambient_rms : mapping of str to float
+        Channel -> RMS of a narrow-band ambient response at ``ambient_frequency`` added to decay
+        and viv records (the model's response to floor and fan vibration). [SI]
+    ambient_frequency : float or None
+        Centre of the ambient response [Hz] (the natural frequency; None: no ambient response).
+    seed : int
+        Seed of the imperfections' own random numbers (independent of the clean generator's).
+    """
+
+    sensor_lag: Mapping = field(default_factory=dict)
+    crosstalk: Mapping = field(default_factory=dict)
+    zero_offset: Mapping = field(default_factory=dict)
+    drift: Mapping = field(default_factory=dict)
+    mains_hum: Mapping = field(default_factory=dict)
+    mains_frequency: float = 50.0
+    quantisation: Mapping = field(default_factory=dict)
+    clipping: Mapping = field(default_factory=dict)
+    dropped_fraction: float = 0.0
+    dropped_mode: str = "nan"
+    timestamp_jitter: float = 0.0
+    decay_hold: float = 0.0
+    hold_noise: Mapping = field(default_factory=dict)
+    ambient_rms: Mapping = field(default_factory=dict)
+    ambient_frequency: float | None = None
+    seed: int = 0
+
+    def __post_init__(self):
+        for name in ("sensor_lag", "crosstalk", "zero_offset", "drift", "mains_hum", "quantisation", "clipping",
+                     "ambient_rms", "hold_noise"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+        if self.dropped_mode not in ("nan", "repeat"):
+            raise ValueError(f"dropped_mode must be 'nan' or 'repeat', got {self.dropped_mode!r}")
+        if not 0 <= self.dropped_fraction < 0.5:
+            raise ValueError(f"dropped_fraction must be in [0, 0.5), got {self.dropped_fraction!r}")
+        for name, (order, corner) in self.sensor_lag.items():
+            if order not in (1, 2, 3, 4) or not corner > 0:
+                raise ValueError(f"sensor_lag of {name}: order 1-4 and a positive corner, got {(order, corner)}")
+
+    @property
+    def any(self) -> bool:
+        """True when at least one imperfection is switched on.
+
+        Returns
+        -------
+        bool
+            False for the clean tunnel.
+        """
+        return self != CLEAN
+
+
+#: The clean tunnel: nothing switched on.
+CLEAN = Imperfections()
+
+
+def _sample_rate(time: np.ndarray) -> float:
+    return float((len(time) - 1) / (time[-1] - time[0]))
+
+
+def _ambient(rng, n: int, rms: float, frequency: float, sample_rate: float) -> np.ndarray:
+    """Narrow-band noise: white noise through a 2 %-damped resonator at ``frequency``."""
+    omega = 2 * math.pi * frequency / sample_rate
+    r = math.exp(-0.02 * omega)
+    b, a = [1.0], [1.0, -2 * r * math.cos(omega), r * r]
+    noise = sps.lfilter(b, a, rng.standard_normal(n + 4000))[4000:]
+    return rms * noise / noise.std()
+
+
+def apply_imperfections(signals: dict, imperfections: Imperfections, *, kind: str) -> dict:
+    """The canonical signals of one run as a dirty rig records them.
+
+    Order of application (that of the physical chain): a decay's hold is prepended; the ambient
+    response is added; cross-talk mixes the balance components; each channel's conditioning
+    filter (sensor lag) acts; offsets, drift and hum are added; the converter clips and
+    quantises; the logger drops samples and time-stamps with jitter.
+
+    Parameters
+    ----------
+    signals : dict of str to ndarray
+        Canonical signals of the run including ``time`` (SI, tunnel loads per unit span).
+    imperfections : Imperfections
+        What to apply.
+    kind : str
+        The run kind (``forced``, ``tare``, ``static``, ``gust``, ``viv``, ``decay``, ``hil``): the
+        hold applies to decays, the ambient response to decays and viv runs.
+
+    Returns
+    -------
+    dict of str to ndarray
+        New arrays (the input is not modified); ``time`` may be longer (a hold).
+    """
+    out = {name: np.array(values, dtype=float, copy=True) for name, values in signals.items()}
+    if not imperfections.any:
+        return out
+    rng = np.random.default_rng(imperfections.seed)
+    time = out["time"]
+    rate = _sample_rate(time)
+    if kind == "decay" and imperfections.decay_hold > 0:
+        extra = int(round(imperfections.decay_hold * rate))
+        out["time"] = np.concatenate([time[0] + np.arange(extra) / rate, time + extra / rate])
+        for name, values in out.items():
+            if name == "time":
+                continue
+            # the hold sits at the release value, with the channel's own sample-to-sample noise
+            noise = imperfections.hold_noise.get(name, 0.0)
+            hold = values[0] + noise * rng.standard_normal(extra)
+            out[name] = np.concatenate([hold, values])
+        time = out["time"]
+    n = len(time)
+    if kind in ("decay", "viv") and imperfections.ambient_frequency is not None:
+        for name, rms in imperfections.ambient_rms.items():
+            if name in out:
+                out[name] = out[name] + _ambient(rng, n, rms, imperfections.ambient_frequency, rate)
+    clean = {name: values.copy() for name, values in out.items()}
+    for (into, source), fraction in imperfections.crosstalk.items():
+        if into in out and source in clean:
+            out[into] = out[into] + fraction * clean[source]
+    for name, (order, corner) in imperfections.sensor_lag.items():
+        if name in out:
+            b, a = sps.butter(order, min(corner / (0.5 * rate), 0.99))
+            # start from the first value's steady state: the filter was on before the record
+            initial = sps.lfilter_zi(b, a) * out[name][0]
+            out[name] = sps.lfilter(b, a, out[name], zi=initial)[0]
+    ramp = (time - time[0]) / max(time[-1] - time[0], 1e-300)
+    for name, offset in imperfections.zero_offset.items():
+        if name in out:
+            out[name] = out[name] + offset
+    for name, total in imperfections.drift.items():
+        if name in out:
+            out[name] = out[name] + total * ramp
+    for name, amplitude in imperfections.mains_hum.items():
+        if name in out:
+            phase = rng.uniform(0, 2 * math.pi)
+            out[name] = out[name] + amplitude * np.sin(2 * math.pi * imperfections.mains_frequency * time + phase)
+    for name, limit in imperfections.clipping.items():
+        if name in out:
+            out[name] = np.clip(out[name], -limit, limit)
+    for name, step in imperfections.quantisation.items():
+        if name in out:
+            out[name] = step * np.round(out[name] / step)
+    if imperfections.dropped_fraction > 0:
+        dropped = np.flatnonzero(rng.random(n) < imperfections.dropped_fraction)
+        dropped = dropped[dropped > 0]
+        for name in out:
+            if name == "time":
+                continue
+            if imperfections.dropped_mode == "nan":
+                out[name][dropped] = np.nan
+            else:
+                out[name][dropped] = out[name][dropped - 1]
+    if imperfections.timestamp_jitter > 0:
+        step = 1.0 / rate
+        jitter = np.clip(imperfections.timestamp_jitter * rng.standard_normal(n), -0.45 * step, 0.45 * step)
+        out["time"] = time + jitter
+    return out
