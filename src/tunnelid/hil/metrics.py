@@ -6,12 +6,14 @@ Pure functions on uniformly sampled arrays (SI); no I/O. Spec: campaign-format.m
 - NRMSE = RMS(measured - predicted) / std(predicted) on the common span, no lag compensation;
 - correlation: Pearson's coefficient on the same span;
 - spectra: Welch estimates (Hann, 50 % overlap; Welch 1967), coherence |G_xy|² / (G_xx G_yy);
-- actuator delay: commanded against measured, the cross-correlation peak refined to a sub-sample
-  lag by a parabola through the three highest points, then by least squares: the delay tau (and
-  a gain and offset) minimising the misfit of measured against the cubic-spline-shifted command,
-  g x(t - tau) + c (Brent's bounded search within +-10 samples of the correlation peak). A phase
-  slope of Welch cross-spectra was tried and rejected: bin leakage biases it by ~0.1-10 ms on the
-  steep low-frequency spectra of floater motions;
+- actuator delay: commanded against measured, the peak of the unbiased (overlap-normalised)
+  cross-correlation refined to a sub-sample lag by a parabola through the three highest points,
+  then by least squares: the delay tau (and a gain and offset) minimising the misfit of measured
+  against the cubic-spline-shifted command, g x(t - tau) + c (Brent's bounded search, its interval
+  moved on while the optimum sits on its end, never past ±max_delay; an optimum on ±max_delay is
+  an error, not an estimate). Standard error: Gauss-Newton with the residual's autocorrelation
+  (Newey-West). A phase slope of Welch cross-spectra was tried and rejected: bin leakage biases it
+  by ~0.1-10 ms on the steep low-frequency spectra of floater motions;
 - tracking RMS: RMS(measured - commanded(t - tau)) after removing the estimated delay;
 - free decay: frequency from the zero-crossing period, damping from the logarithmic decrement
   of successive extrema, zeta = delta / sqrt(4 pi² + delta²) (delta per full cycle).
@@ -170,8 +172,51 @@ def _segment_length(n: int, sample_rate: float, resolution_hz: float | None) -> 
     return int(min(n, max(16, 2 ** int(math.floor(math.log2(max(n // 8, 16)))))))
 
 
+def _unbiased_cross_correlation(x: np.ndarray, y: np.ndarray, limit: int) -> tuple[np.ndarray, np.ndarray]:
+    """Lags -limit..limit and r[k] = mean over the overlap of x[i] y[i + k] (k > 0: y lags).
+
+    Dividing by the overlap n - |k| rather than n removes the triangular taper of the biased
+    estimate, which pulls the peak of a slow (low-frequency) record towards zero lag by about
+    1 / (T ω²) (T the record length): tens of milliseconds on a 7.5 s record of 0.3 Hz motion.
+    """
+    n = x.size
+    size = 1 << int(math.ceil(math.log2(2 * n)))
+    r = np.fft.irfft(np.conj(np.fft.rfft(x, size)) * np.fft.rfft(y, size), size)
+    lags = np.arange(-limit, limit + 1)
+    return lags, r[lags % size] / (n - np.abs(lags))
+
+
+def _long_run_variance_factor(residual: np.ndarray, regressor: np.ndarray) -> float:
+    """Sum over lags of the residual's autocovariance times the regressor's lagged products.
+
+    Var(sum_i s_i e_i) = sum_k gamma_e(k) sum_i s_i s_{i+k} for a stationary residual e; the sum is
+    truncated with Bartlett weights (Newey & West 1987, Econometrica 55:703) at three times the lag
+    where the residual's autocorrelation first falls below 0.05 (at most a quarter of the record).
+    For a white residual it is sigma² sum s², the Gauss-Newton value.
+    """
+    n = residual.size
+    size = 1 << int(math.ceil(math.log2(2 * n)))
+    e_hat = np.fft.rfft(residual, size)
+    s_hat = np.fft.rfft(regressor, size)
+    gamma = np.fft.irfft(np.abs(e_hat) ** 2, size)[:n] / n
+    products = np.fft.irfft(np.abs(s_hat) ** 2, size)[:n]
+    rho = gamma / gamma[0] if gamma[0] > 0 else np.zeros(n)
+    below = np.flatnonzero(rho < 0.05)
+    lag = int(min(n // 4, 3 * (below[0] if below.size else n)))
+    weights = 1.0 - np.arange(lag + 1) / (lag + 1)
+    total = gamma[0] * products[0] + 2 * float(np.sum(weights[1:] * gamma[1:lag + 1] * products[1:lag + 1]))
+    return max(total, gamma[0] * products[0] * 1e-3)
+
+
 def estimate_delay(commanded, measured, *, sample_rate: float, max_delay: float | None = None) -> DelayEstimate:
     """Delay of ``measured`` behind ``commanded`` with sub-sample resolution.
+
+    A coarse delay from the peak of the unbiased (overlap-normalised) cross-correlation of the
+    linearly detrended records, then the least-squares delay of measured = g commanded(t - tau) + c
+    (cubic-spline shift, Brent's bounded search widened until the optimum is inside its interval).
+    The standard error is that of the Gauss-Newton linearisation with the residual's own
+    correlation (:func:`_long_run_variance_factor`), so a residual coloured by smoothing or
+    unmodelled actuator dynamics does not make it claim too much.
 
     Parameters
     ----------
@@ -180,12 +225,18 @@ def estimate_delay(commanded, measured, *, sample_rate: float, max_delay: float 
     sample_rate : float
         [Hz]
     max_delay : float, optional
-        Search the correlation peak within +-max_delay [s] (default: a tenth of the record).
+        Search the delay within +-max_delay [s] (default: a tenth of the record).
 
     Returns
     -------
     DelayEstimate
         The delay (positive: ``measured`` lags), its standard error [s] and the fitted gain.
+
+    Raises
+    ------
+    IdentificationError
+        No motion, a record too short for the search, or an optimum on the search bound
+        ±max_delay (the delay is then not in the searched range: no estimate is reported).
     """
     x, y = _finite(commanded, "commanded"), _finite(measured, "measured")
     if x.shape != y.shape:
@@ -198,25 +249,23 @@ def estimate_delay(commanded, measured, *, sample_rate: float, max_delay: float 
     n = x.size
     if not (np.std(x) > 0 and np.std(y) > 0):
         raise IdentificationError("no motion: the delay cannot be estimated")
-    # cross-correlation r[k] = sum x[i] y[i + k] (k > 0: measured lags)
-    size = 1 << int(math.ceil(math.log2(2 * n)))
-    r = np.fft.irfft(np.conj(np.fft.rfft(x, size)) * np.fft.rfft(y, size), size)
-    limit = int(min(n - 2, round((max_delay if max_delay is not None else 0.1 * n / sample_rate) * sample_rate)))
-    lags = np.arange(-limit, limit + 1)
-    values = r[lags % size]
+    limit = int(min(n // 4, round((max_delay if max_delay is not None else 0.1 * n / sample_rate) * sample_rate)))
+    if limit < 2:
+        raise OptionError(f"the delay search range ±{limit / sample_rate:.3g} s is shorter than two samples")
+    lags, values = _unbiased_cross_correlation(x, y, limit)
     best = int(np.argmax(values))
-    if 0 < best < lags.size - 1:
-        a, b, c = values[best - 1], values[best], values[best + 1]
-        denominator = a - 2 * b + c
-        offset = 0.5 * (a - c) / denominator if denominator < 0 else 0.0
-    else:
-        offset = 0.0
+    if best in (0, lags.size - 1):
+        raise IdentificationError(f"the cross-correlation peaks on its search bound ({lags[best] / sample_rate:.4g} s "
+                                  f"of ±{limit / sample_rate:.4g} s): the delay is not in the searched range")
+    a, b, c = values[best - 1], values[best], values[best + 1]
+    denominator = a - 2 * b + c
+    offset = 0.5 * (a - c) / denominator if denominator < 0 else 0.0
     coarse = (lags[best] + offset) / sample_rate
     # least-squares refinement: measured = g commanded(t - tau) + c, tau by Brent's method
     t = np.arange(n) / sample_rate
     spline = interpolate.CubicSpline(t, x_raw)
-    search = 10.0 / sample_rate
-    trim = int(math.ceil(abs(coarse) * sample_rate + 12))
+    bound = limit / sample_rate
+    trim = limit + 2
     if n - 2 * trim < 16:
         raise IdentificationError("the record is too short for the delay search")
     inner = slice(trim, n - trim)
@@ -228,14 +277,40 @@ def estimate_delay(commanded, measured, *, sample_rate: float, max_delay: float 
         coefficients, *_ = np.linalg.lstsq(design, target, rcond=None)
         return float(np.sum((target - design @ coefficients) ** 2)), coefficients
 
-    found = optimize.minimize_scalar(lambda tau: residual(tau)[0], bounds=(coarse - search, coarse + search),
-                                     method="bounded", options={"xatol": 1e-7 / sample_rate})
-    tau = float(found.x)
-    sse, (gain, _) = residual(tau)
-    # standard error: sigma^2 / (g^2 sum xdot^2) (Gauss-Newton, white residuals)
-    slope = spline(t[inner] - tau, 1)
-    sigma2 = sse / max(target.size - 3, 1)
-    se = math.sqrt(sigma2 / max(gain**2 * float(np.sum(slope**2)), 1e-300))
+    width = 10.0 / sample_rate
+    low, high = max(-bound, coarse - width), min(bound, coarse + width)
+    for _ in range(64):
+        found = optimize.minimize_scalar(lambda tau: residual(tau)[0], bounds=(low, high), method="bounded",
+                                         options={"xatol": 1e-7 / sample_rate})
+        tau = float(found.x)
+        edge = 0.01 * (high - low)
+        at_low, at_high = tau - low < edge, high - tau < edge
+        if not (at_low and low > -bound) and not (at_high and high < bound):
+            break
+        # the optimum sits on the interval's end: move the interval on, never past ±max_delay
+        low, high = (max(-bound, low - width), tau + edge) if at_low else (tau - edge, min(bound, high + width))
+    if tau - (-bound) < 0.01 * width or bound - tau < 0.01 * width:
+        raise IdentificationError(f"the delay estimate {tau:.4g} s sits on its search bound ±{bound:.4g} s: "
+                                  f"the delay is not in the searched range")
+    # polish on all the samples the found delay leaves (the search needed room for ±max_delay)
+    trim = int(math.ceil(abs(tau) * sample_rate)) + 12
+    if trim < limit + 2 and n - 2 * trim >= 16:
+        inner = slice(trim, n - trim)
+        target = y_raw[inner]
+        polished = optimize.minimize_scalar(lambda value: residual(value)[0], bounds=(tau - 2 / sample_rate,
+                                            tau + 2 / sample_rate), method="bounded",
+                                            options={"xatol": 1e-7 / sample_rate})
+        tau = float(polished.x)
+    sse, (gain, constant) = residual(tau)
+    shifted = spline(t[inner] - tau)
+    error = target - (gain * shifted + constant)
+    # the delay's regressor, orthogonal to the gain and offset columns (they are estimated too)
+    slope = gain * spline(t[inner] - tau, 1)
+    design = np.column_stack([shifted, np.ones_like(shifted)])
+    slope = slope - design @ np.linalg.lstsq(design, slope, rcond=None)[0]
+    information = float(np.sum(slope**2))
+    variance = _long_run_variance_factor(error, slope) * target.size / max(target.size - 3, 1)
+    se = math.sqrt(variance) / max(information, 1e-300)
     return DelayEstimate(delay=tau, correlation_delay=coarse, standard_error=se, gain=float(gain))
 
 
