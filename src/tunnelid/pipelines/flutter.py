@@ -23,6 +23,7 @@ from tunnelid.io.provenance import describe_inputs_in_background
 from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
 from tunnelid.records.quality import QualityFinding, QualityReport
+from tunnelid.signal.consistency import inertial_channel_lag
 from tunnelid.signal.harmonic import aligned_harmonic_difference, difference, transfer
 from tunnelid.signal.harmonic_run import HarmonicRecordError, reduce_harmonic_record
 
@@ -31,6 +32,8 @@ __all__ = ["FlutterOptions", "RunDerivatives", "FlutterDerivativeResult", "run",
 TABLE_COLUMNS = ("run_id", "dof", "mean_angle_deg", "frequency_hz", "wind_speed_m_s", "reduced_velocity",
                  "K", "amplitude", "derivative", "value", "std_error")
 LOADS = ("lift", "drag", "moment")
+#: A tare transfer phase beyond this (and three standard errors) is a channel lag warning. [deg]
+CHANNEL_LAG_DEGREES = 0.3
 #: Below this mean wind speed a forced run counts as wind-off. [m/s]
 MIN_WIND_SPEED = 0.5
 
@@ -221,6 +224,24 @@ def _pitch_angle_findings(*runs) -> list:
     return findings
 
 
+def _channel_lag_findings(info: RunInfo, wind_off, loads, frequency: float) -> list:
+    """quality.csv rows: the lag of each load channel behind the motion seen in the tare transfer."""
+    findings = []
+    for index, load in enumerate(loads):
+        lag = inertial_channel_lag(wind_off.value[index], wind_off.se_real[index], wind_off.se_imag[index],
+                                   frequency=frequency)
+        if lag is None:
+            continue
+        warn = lag.significant and abs(math.degrees(lag.phase)) > CHANNEL_LAG_DEGREES
+        findings.append(QualityFinding.of(
+            info.run_id, f"channel_lag_{load}", math.degrees(-lag.phase), CHANNEL_LAG_DEGREES,
+            f"the tare's {load} lags the motion by {math.degrees(-lag.phase):.3g} deg (± {math.degrees(lag.phase_se):.2g})"
+            f" = {lag.lag * 1e3:.3g} ms: unequal conditioning of load and motion channels biases the derivatives; "
+            f"declare or remove the lag" if warn else f"tare {load} phase {math.degrees(lag.phase):.3g} deg "
+            f"(± {math.degrees(lag.phase_se):.2g}): no channel lag", warn))
+    return findings
+
+
 def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     chord = campaign.require_model("chord_m", "span_m").chord_m
     density = campaign.require_density()
@@ -255,6 +276,7 @@ def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     tare_amp_ratio = abs(tare_reduction.fit.fundamental[0]) / amplitude - 1
     findings = _quality(info, reduction, aero, options, mismatch, tare_reduction, tare_amp_ratio)
     findings.extend(_pitch_angle_findings(run, tare_run))
+    findings.extend(_channel_lag_findings(info, wind_off, options.loads, tare_reduction.frequency))
     result = RunDerivatives(run_id=info.run_id, dof=info.dof, mean_angle_deg=info.mean_angle_deg,
                             frequency_hz=reduction.frequency, wind_speed_m_s=wind_speed,
                             reduced_velocity=estimate.reduced_velocity, K=estimate.K, amplitude=amplitude,

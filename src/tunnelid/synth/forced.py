@@ -12,7 +12,7 @@ N mm, two end balances, optionally body axes), so reading them back exercises th
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
@@ -22,6 +22,7 @@ from scipy import signal as sps
 from tunnelid.aero.flutter_derivatives import DERIVATIVE_NAMES, DERIVATIVES_OF_DOF, self_excited_transfer
 from tunnelid.aero.theory import flat_plate_flutter_derivatives
 from tunnelid.io.campaign_writer import SyntheticRun, write_campaign
+from tunnelid.synth.imperfections import CLEAN, Imperfections, apply_imperfections
 
 __all__ = [
     "LAB_CHANNELS",
@@ -111,6 +112,7 @@ class ForcedCampaignSpec:
     file_format: str = "csv"
     single_precision: bool = False
     seed: int = 0
+    imperfections: Imperfections = CLEAN     # a dirty rig (tunnelid.synth.imperfections), applied to every run
 
 
 def _envelope(t: np.ndarray, duration: float, ramp: float, rest: float) -> np.ndarray:
@@ -245,6 +247,9 @@ def write_forced_campaign(folder, spec: ForcedCampaignSpec = ForcedCampaignSpec(
                     "tare_run": run_id.replace("F_", "T_") if wind else "",
                     "model_config": "A",
                 }
+                if spec.imperfections.any:
+                    dirty = replace(spec.imperfections, seed=spec.imperfections.seed + len(runs))
+                    signals = apply_imperfections(signals, dirty, kind=kind)
                 runs.append(SyntheticRun(row=row, signals=signals,
                                          shares={"lift": (share, 1 - share), "drag": (1 - share, share),
                                                  "moment": (share, 1 - share)},
