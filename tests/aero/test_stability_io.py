@@ -1,6 +1,8 @@
 """STRUCTURE.toml and derivative-table readers, the stability pipeline and `tunnelid flutter`."""
 
 import json
+import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -236,3 +238,17 @@ def test_static_inputs_match_the_admittance_interpolation(tmp_path):
     # between the two neighbouring angles, and close to their mean (smooth curves)
     lo, hi = fixed["CL"].iloc[2], fixed["CL"].iloc[3]
     assert min(lo, hi) <= here.lift <= max(lo, hi)
+
+
+def test_quasi_steady_flutter_below_its_validity_range_is_flagged():
+    # a flat plate's slopes (K_L = 2 pi, K_M = pi / 2) on the IABSE section: flutter at a low V*
+    options = stability.StabilityOptions(model="quasi-steady", lift_slope=2 * math.pi, moment_slope=math.pi / 2,
+                                         wind_speeds=tuple(np.linspace(5.0, 150.0, 60)))
+    out = stability.run(SAMPLE / "iabse_storebaelt.toml", None, options)
+    doc = stability.flutter_document(out)
+    assert doc["flutter_speed_m_s"] is not None
+    flagged = any("quasi-steady validity range" in note for note in out.notes)
+    assert flagged == (doc["flutter_reduced_velocity"] < stability.QUASI_STEADY_MIN_REDUCED_VELOCITY)
+    assert flagged, doc
+    theodorsen = stability.run(SAMPLE / "iabse_storebaelt.toml", None, replace(options, model="theodorsen"))
+    assert not any("validity range" in note for note in theodorsen.notes)

@@ -135,6 +135,15 @@ def make_source(options: StabilityOptions, *, table=None, dofs=("heave", "pitch"
                                   drag_slope=options.drag_slope, pitch_rate=options.pitch_rate)
 
 
+#: Smallest reduced velocity V* = U/(fB) at which quasi-steady derivatives are taken as valid [-]. The
+#: quasi-steady assumption (the flow adjusts instantly to the motion) needs the motion slow against
+#: the flow's passage over the deck; for bridge decks it is commonly accepted above V* of about
+#: 10-20 (Simiu & Scanlan 1996, Wind Effects on Structures, 3rd ed., on quasi-steady theory;
+#: Holmes 2015, Wind Loading of Structures, 3rd ed.). The lower end of that range is used: below it
+#: the model's flutter speed is flagged, not withheld.
+QUASI_STEADY_MIN_REDUCED_VELOCITY = 10.0
+
+
 def _notes(result: StabilityResult, source: DerivativeSource, structure: SectionalStructure) -> tuple:
     notes = []
     if result.extrapolated.any():
@@ -145,6 +154,12 @@ def _notes(result: StabilityResult, source: DerivativeSource, structure: Section
         vstar = result.flutter_speed_m_s / (result.flutter_frequency_hz * structure.chord_m)
         if source.extrapolated(np.array([vstar]))[0]:
             notes.append(f"the flutter point (V* = {vstar:.3g}) lies outside the table: extrapolated")
+    if result.flutter_speed_m_s is not None and source.kind == "quasi-steady":
+        vstar = result.flutter_speed_m_s / (result.flutter_frequency_hz * structure.chord_m)
+        if vstar < QUASI_STEADY_MIN_REDUCED_VELOCITY:
+            notes.append(f"warning: the quasi-steady model's flutter point lies at V* = U/(fB) = {vstar:.3g}, below "
+                         f"the quasi-steady validity range (V* above about {QUASI_STEADY_MIN_REDUCED_VELOCITY:g}): the "
+                         f"flow cannot be taken to adjust instantly there; use measured derivatives")
     if not result.converged.all():
         notes.append(f"p-k did not converge at {int((~result.converged).sum())} points")
     if result.divergence_speed_m_s is not None:
