@@ -86,3 +86,14 @@ def test_dropped_samples_as_empty_cells_are_an_error_naming_the_run(tmp_path):
     folder = write_forced_campaign(tmp_path / "c", _spec(gaps))
     with pytest.raises(DataError, match=r"run 'F_heave_01'.*line \d+: empty or NaN cells"):
         flutter.run(folder)
+
+
+def test_a_logged_wind_speed_the_record_contradicts_is_flagged(tmp_path):
+    folder = write_forced_campaign(tmp_path / "c", _spec(DIRTY))
+    log = pd.read_csv(folder / "runs.csv")
+    log.loc[log["run_id"] == "F_pitch_02", "wind_speed_m_s"] = 12.0  # the record says 9 m/s
+    log.to_csv(folder / "runs.csv", index=False)
+    quality = flutter.run(folder).quality_frame().set_index(["run_id", "check"])
+    assert quality.loc[("F_pitch_02", "wind_speed_mismatch"), "severity"] == "warning"
+    assert "12" in quality.loc[("F_pitch_02", "wind_speed_mismatch"), "message"]
+    assert quality.loc[("F_pitch_01", "wind_speed_mismatch"), "severity"] == "info"

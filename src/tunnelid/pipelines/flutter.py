@@ -23,7 +23,7 @@ from tunnelid.io.provenance import describe_inputs_in_background
 from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
 from tunnelid.records.quality import QualityFinding, QualityReport
-from tunnelid.signal.consistency import inertial_channel_lag
+from tunnelid.signal.consistency import inertial_channel_lag, relative_mismatch
 from tunnelid.signal.harmonic import aligned_harmonic_difference, difference, transfer
 from tunnelid.signal.harmonic_run import HarmonicRecordError, reduce_harmonic_record
 
@@ -34,6 +34,8 @@ TABLE_COLUMNS = ("run_id", "dof", "mean_angle_deg", "frequency_hz", "wind_speed_
 LOADS = ("lift", "drag", "moment")
 #: A tare transfer phase beyond this (and three standard errors) is a channel lag warning. [deg]
 CHANNEL_LAG_DEGREES = 0.3
+#: Relative difference of runs.csv's wind speed and the measured one that quality.csv warns about. [-]
+WIND_SPEED_TOLERANCE = 0.05
 #: Below this mean wind speed a forced run counts as wind-off. [m/s]
 MIN_WIND_SPEED = 0.5
 
@@ -277,6 +279,13 @@ def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     findings = _quality(info, reduction, aero, options, mismatch, tare_reduction, tare_amp_ratio)
     findings.extend(_pitch_angle_findings(run, tare_run))
     findings.extend(_channel_lag_findings(info, wind_off, options.loads, tare_reduction.frequency))
+    if "wind_speed" in run.data.columns:
+        speed_mismatch = relative_mismatch(info.wind_speed_m_s, wind_speed)
+        if speed_mismatch is not None:
+            findings.append(QualityFinding.of(
+                info.run_id, "wind_speed_mismatch", speed_mismatch, WIND_SPEED_TOLERANCE,
+                f"runs.csv wind_speed_m_s {info.wind_speed_m_s:g} against the measured {wind_speed:.4g} m/s "
+                f"(the measured one is used)", speed_mismatch > WIND_SPEED_TOLERANCE))
     result = RunDerivatives(run_id=info.run_id, dof=info.dof, mean_angle_deg=info.mean_angle_deg,
                             frequency_hz=reduction.frequency, wind_speed_m_s=wind_speed,
                             reduced_velocity=estimate.reduced_velocity, K=estimate.K, amplitude=amplitude,
