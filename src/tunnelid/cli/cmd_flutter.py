@@ -79,7 +79,8 @@ def handle(args) -> int:
     if not args.no_figure:
         from tunnelid.plotting.stability import plot_stability
 
-        figure = plot_stability(outcome.result, title=outcome.title or "flutter stability (p-k)")
+        figure = plot_stability(outcome.result, title=f"{outcome.title or 'flutter stability'}: p-k, "
+                                                      f"{outcome.source.kind} derivatives")
     document = stability.flutter_document(outcome)
     with staged_output(args.output) as out:
         out.write_table("stability.csv", stability.stability_frame(outcome.result))

@@ -18,6 +18,24 @@ def _pyplot():
     return plt
 
 
+def _scruton_definition(lockin) -> tuple[float, str]:
+    """(Sc / Sc_D, label) of the report's Scruton number ``scruton_number`` (one definition per report).
+
+    ``scruton_number`` uses the campaign's reference b ([viv] scruton_reference: D, EN 1991-1-4's
+    cross-wind dimension, by default; or the chord B); ``scruton_number_cross_wind`` always uses D.
+    """
+    ratio = 1.0
+    if lockin is not None and len(lockin) and "scruton_number_cross_wind" in lockin:
+        ratios = (lockin["scruton_number"] / lockin["scruton_number_cross_wind"]).to_numpy(dtype=float)
+        ratios = ratios[np.isfinite(ratios)]
+        if ratios.size:
+            ratio = float(np.median(ratios))
+    if abs(ratio - 1) < 1e-6:
+        return 1.0, "$Sc = 4\\pi\\zeta m/(\\rho D^2)$ (EN 1991-1-4)"
+    return ratio, (f"$Sc = 4\\pi\\zeta m/(\\rho B^2)$ (on the chord B; EN 1991-1-4's $Sc$ on $D$ "
+                   f"is {1 / ratio:.3g}× larger)")
+
+
 def plot_lockin_curves(response, lockin=None, *, title: str | None = None):
     """Steady amplitude against reduced velocity, one curve per Scruton number (and sweep).
 
@@ -57,7 +75,8 @@ def plot_lockin_curves(response, lockin=None, *, title: str | None = None):
                 ax.axvspan(row["onset_reduced_velocity"], row["end_reduced_velocity"], color="0.85", alpha=0.25, lw=0)
         ax.set_xlabel("reduced velocity $V_r = U/(f_n D)$")
         ax.set_ylabel("$A/D$" if dof != "pitch" else "amplitude [deg]")
-        ax.set_title(f"{dof}: steady-state amplitude (x: never settled)")
+        ax.set_title(f"{dof}: steady-state amplitude (x: never settled); {_scruton_definition(lockin)[1]}",
+                     fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     if title:
@@ -66,8 +85,10 @@ def plot_lockin_curves(response, lockin=None, *, title: str | None = None):
 
 
 def plot_griffin(lockin, *, lateral_force_coefficient: float = 1.1, title: str | None = None):
-    """Peak amplitude of each lock-in range against the Scruton number (on D), with the
-    EN 1991-1-4 approach 1 and Griffin predictions at that range's Strouhal number.
+    """Peak amplitude of each lock-in range against the report's Scruton number (``scruton_number``,
+    the one of the tables and the lock-in plot; its definition in the axis label), with the
+    EN 1991-1-4 approach 1 and Griffin predictions at that range's Strouhal number (computed with
+    the Scruton number on D and drawn on the report's axis).
 
     Parameters
     ----------
@@ -82,26 +103,29 @@ def plot_griffin(lockin, *, lateral_force_coefficient: float = 1.1, title: str |
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
     part = lockin[lockin["dof"] != "pitch"] if len(lockin) else lockin
+    ratio, label = _scruton_definition(part)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     if len(part):
         sc_grid = np.geomspace(0.5 * part["scruton_number_cross_wind"].min(),
                                2.0 * part["scruton_number_cross_wind"].max(), 100)
+        # the predictions take EN 1991-1-4's Sc (on D); they are drawn on the report's Sc axis
+        axis_grid = sc_grid * ratio
         for k, index in enumerate(sorted(part["range_index"].unique())):
             colour = colours[k % len(colours)]
             rows = part[part["range_index"] == index]
             for sweep, marker in (("up", "o"), ("down", "v")):
                 sel = rows[rows["sweep"] == sweep]
-                ax.plot(sel["scruton_number_cross_wind"], sel["peak_amplitude_nondim"], marker, color=colour,
+                ax.plot(sel["scruton_number"], sel["peak_amplitude_nondim"], marker, color=colour,
                         mfc=colour if sweep == "up" else "none", label=f"range {index} ({sweep})")
             st = float(rows["strouhal_number"].median())
-            ax.plot(sc_grid, en1991_approach1_amplitude(scruton_number=sc_grid, strouhal_number=st,
+            ax.plot(axis_grid, en1991_approach1_amplitude(scruton_number=sc_grid, strouhal_number=st,
                                                         lateral_force_coefficient=lateral_force_coefficient),
                     "-", color=colour, lw=1, label=f"EN 1991-1-4 approach 1, St = {st:.3g}")
-            ax.plot(sc_grid, griffin_amplitude(scruton_number=sc_grid, strouhal_number=st), ":", color=colour,
+            ax.plot(axis_grid, griffin_amplitude(scruton_number=sc_grid, strouhal_number=st), ":", color=colour,
                     lw=1.2, label=f"Griffin (1980), St = {st:.3g}")
         ax.set_xscale("log")
         ax.set_yscale("log")
-    ax.set_xlabel("Scruton number $Sc = 4\\pi\\zeta m/(\\rho D^2)$")
+    ax.set_xlabel(f"Scruton number {label}", fontsize=8)
     ax.set_ylabel("peak $A/D$")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)

@@ -26,6 +26,7 @@ from scipy import signal as sps
 
 from tunnelid.aero.admittance import QuasiSteadyCoefficients, flat_plate_admittance, flat_plate_quasi_steady
 from tunnelid.io.campaign_writer import SyntheticRun, write_campaign
+from tunnelid.synth.imperfections import CLEAN, Imperfections, dirty_runs
 
 __all__ = ["LAB_CHANNELS", "GUST_STATIC_LAB_CHANNELS", "GustCampaignSpec", "write_gust_campaign",
            "write_gust_static_campaign", "true_admittance", "tone_frequency"]
@@ -83,6 +84,7 @@ class GustCampaignSpec:
     single_precision: bool = False           # 32-bit raw files (small sample data)
     write_quasi_steady_table: bool = True
     seed: int = 0
+    imperfections: Imperfections = CLEAN  # a dirty rig (tunnelid.synth.imperfections), applied to every run
 
     def chi(self, frequency) -> np.ndarray:
         """The admittance of the virtual section (``admittance`` if given, else the flat plate).
@@ -266,7 +268,7 @@ def write_gust_campaign(folder, spec: GustCampaignSpec = GustCampaignSpec()) -> 
     Path
         The campaign folder; :func:`true_admittance` and :func:`tone_frequency` give the truth.
     """
-    return write_campaign(folder, settings=_gust_settings(spec), channels=LAB_CHANNELS, runs=_gust_runs(spec),
+    return write_campaign(folder, settings=_gust_settings(spec), channels=LAB_CHANNELS, runs=dirty_runs(_gust_runs(spec), spec.imperfections, default_kind="gust"),
                           file_format=spec.file_format, single_precision=spec.single_precision)
 
 

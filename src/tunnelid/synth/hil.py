@@ -21,6 +21,7 @@ from scipy import signal as sps
 
 from tunnelid.hil.scaling import dof_kind, froude_factor
 from tunnelid.io.campaign_writer import SyntheticRun, write_campaign
+from tunnelid.synth.imperfections import CLEAN, Imperfections, dirty_runs
 from tunnelid.io.prediction import Prediction
 
 __all__ = ["HilRunSpec", "HilCampaignSpec", "LAB_CHANNELS", "write_hil_campaign", "true_hil_states", "DOFS"]
@@ -93,6 +94,7 @@ class HilCampaignSpec:
     dropouts: int = 2
     dropout_duration: float = 0.25
     seed: int = 0
+    imperfections: Imperfections = CLEAN  # a dirty rig (tunnelid.synth.imperfections), applied to every run
 
 
 def _gain(spec: HilCampaignSpec, dof: str) -> float:
@@ -203,4 +205,5 @@ def write_hil_campaign(folder, spec: HilCampaignSpec, *, file_format: str = "csv
     channels = dict(LAB_CHANNELS)
     if not all("wave_elevation" in run.prediction.signals for run in spec.runs):
         channels.pop("wave_elevation")
+    runs = dirty_runs(runs, spec.imperfections, default_kind="hil")
     return write_campaign(folder, settings=settings, channels=channels, runs=runs, file_format=file_format)

@@ -40,7 +40,7 @@ from typing import Mapping
 import numpy as np
 from scipy import signal as sps
 
-__all__ = ["Imperfections", "apply_imperfections", "CLEAN"]
+__all__ = ["Imperfections", "apply_imperfections", "dirty_runs", "CLEAN"]
 
 
 def _frozen(mapping) -> Mapping:
@@ -236,4 +236,33 @@ def apply_imperfections(signals: dict, imperfections: Imperfections, *, kind: st
         step = 1.0 / rate
         jitter = np.clip(imperfections.timestamp_jitter * rng.standard_normal(n), -0.45 * step, 0.45 * step)
         out["time"] = time + jitter
+    return out
+
+
+def dirty_runs(runs, imperfections: Imperfections, *, default_kind: str = "forced") -> list:
+    """Every run of a generator's list with the imperfections applied (a seed per run).
+
+    Parameters
+    ----------
+    runs : sequence of SyntheticRun
+        The clean runs (``row["kind"]`` gives each run's kind).
+    imperfections : Imperfections
+        What to apply (:data:`CLEAN`: the runs are returned as they are).
+    default_kind : str
+        Kind of the runs whose row has none (a generator that sets it in campaign-wide defaults).
+
+    Returns
+    -------
+    list of SyntheticRun
+        New runs with dirty signals, rows and shares unchanged.
+    """
+    from dataclasses import replace
+
+    if not imperfections.any:
+        return list(runs)
+    out = []
+    for index, run in enumerate(runs):
+        kind = run.row.get("kind") or default_kind
+        dirty = replace(imperfections, seed=imperfections.seed + index)
+        out.append(replace(run, signals=apply_imperfections(run.signals, dirty, kind=kind)))
     return out

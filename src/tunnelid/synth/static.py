@@ -19,6 +19,7 @@ import numpy as np
 from scipy import signal as sps
 
 from tunnelid.io.campaign_writer import SyntheticRun, write_campaign
+from tunnelid.synth.imperfections import CLEAN, Imperfections, dirty_runs
 
 __all__ = ["PolynomialStaticCurves", "StaticCampaignSpec", "STATIC_LAB_CHANNELS",
            "write_static_campaign", "true_static_coefficients"]
@@ -102,6 +103,7 @@ class StaticCampaignSpec:
     file_format: str = "csv"
     single_precision: bool = False
     seed: int = 0
+    imperfections: Imperfections = CLEAN  # a dirty rig (tunnelid.synth.imperfections), applied to every run
 
 
 def _coloured(rng, n, rms, corner, sample_rate):
@@ -198,5 +200,6 @@ def write_static_campaign(folder, spec: StaticCampaignSpec = StaticCampaignSpec(
         "air": {"density_kg_m3": spec.air_density},
         "balance": {"axes": "body" if spec.body_axes else "wind"},
     }
+    runs = dirty_runs(runs, spec.imperfections, default_kind="static")
     return write_campaign(folder, settings=settings, channels=STATIC_LAB_CHANNELS, runs=runs,
                           file_format=spec.file_format, single_precision=spec.single_precision)
