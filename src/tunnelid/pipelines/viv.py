@@ -15,7 +15,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -141,6 +141,7 @@ class VivRunResult:
     peak_max: float
     coherence: float
     extra: dict
+    frequency_locked: bool = False   # |f/f_n - 1| within lock_tolerance and coherent (``locked``: inside a range)
 
 
 @dataclass(frozen=True)
@@ -208,8 +209,9 @@ class VivResult(QualityReport):
         return pd.DataFrame(rows, columns=["run_id", "dof", "amplitude", "amplitude_nondim", "damping_ratio"])
 
     def response_frame(self) -> pd.DataFrame:
-        """viv_response.csv: the spec's columns, then settled, amplitude_peak_mean,
-        amplitude_peak_max, coherence and the runs.csv extras.
+        """viv_response.csv: the spec's columns (``locked``: inside a lock-in range of its curve), then
+        settled, amplitude_peak_mean, amplitude_peak_max, coherence, frequency_locked (response at
+        the natural frequency, the first criterion of a lock-in point) and the runs.csv extras.
 
         Returns
         -------
@@ -219,9 +221,9 @@ class VivResult(QualityReport):
         extras = sorted({k for r in self.responses for k in r.extra}, key=str)
         rows = [{name: getattr(r, name) for name in RESPONSE_COLUMNS} |
                 {"settled": r.settled, "amplitude_peak_mean": r.peak_mean, "amplitude_peak_max": r.peak_max,
-                 "coherence": r.coherence, **r.extra} for r in self.responses]
+                 "coherence": r.coherence, "frequency_locked": r.frequency_locked, **r.extra} for r in self.responses]
         columns = list(RESPONSE_COLUMNS) + ["settled", "amplitude_peak_mean", "amplitude_peak_max",
-                                            "coherence"] + extras
+                                            "coherence", "frequency_locked"] + extras
         return pd.DataFrame(rows, columns=columns)
 
     def lockin_frame(self) -> pd.DataFrame:
@@ -479,6 +481,15 @@ def run(campaign, options: VivOptions = VivOptions(), *, progress=None) -> VivRe
                     peak_amplitude=item.peak_amplitude,
                     peak_amplitude_nondim=float(_nondim(decay.dof, item.peak_amplitude, depth)), points=item.points,
                     strouhal_number=strouhal, en1991_amplitude_nondim=en, griffin_amplitude_nondim=griffin))
+    # `locked` means "inside a lock-in range": frequency lock alone marks most runs of a slowly
+    # decaying curve (|f/f_n - 1| within 3 % far outside the ranges)
+    inside = {}
+    for item in ranges:
+        for r in responses:
+            if r.decay_run == item.decay_run and r.sweep == item.sweep and \
+                    item.onset_reduced_velocity <= r.reduced_velocity <= item.end_reduced_velocity:
+                inside[r.run_id] = True
+    responses = [replace(r, frequency_locked=r.locked, locked=inside.get(r.run_id, False)) for r in responses]
     provenance = Provenance(
         method="fit_free_decay (decaying sinusoid with amplitude-dependent damping, least squares, Jacobian "
                "covariance; log decrement of peaks) + settled_response (steady tail, amplitude = sqrt(2) RMS, "
