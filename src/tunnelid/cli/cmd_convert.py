@@ -18,8 +18,7 @@ def register(parser) -> None:
 
 
 def handle(args) -> int:
-    from tunnelid.io.campaign import read_campaign
-    from tunnelid.io.inspect import convert_campaign
+    from tunnelid.pipelines.campaign_tools import convert_campaign, read_campaign
 
     campaign = read_campaign(args.campaign)
     out = convert_campaign(campaign, args.output, overwrite=args.overwrite)

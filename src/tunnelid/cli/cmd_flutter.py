@@ -79,7 +79,9 @@ def figure_makers(outcome) -> dict:
     """stability.png, drawn on demand."""
     from tunnelid.plotting.stability import plot_stability
 
-    return {"stability.png": lambda: plot_stability(outcome.result, title=outcome.title or "flutter stability (p-k)")}
+    # The title says which model and which campaign (two stability figures must not look alike).
+    title = f"{outcome.title or 'flutter stability'}: p-k, {outcome.source.kind} derivatives"
+    return {"stability.png": lambda: plot_stability(outcome.result, title=title)}
 
 
 def handle(args) -> int:

@@ -19,8 +19,7 @@ def handle(args) -> int:
     import pandas as pd
 
     from tunnelid.errors import InputError
-    from tunnelid.io.campaign import read_campaign
-    from tunnelid.io.inspect import channel_table, run_table
+    from tunnelid.pipelines.campaign_tools import channel_table, read_campaign, run_table
 
     if args.csv is not None and (args.csv.is_dir() or not args.csv.parent.is_dir()):
         raise InputError("cannot write the run table there (a folder, or its folder does not exist)", file=str(args.csv))

@@ -28,6 +28,7 @@ from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
 from tunnelid.pipelines.contract import ResultContract, add_unit_columns, merge_options, per_dof
 from tunnelid.records.quality import QualityFinding, QualityReport
+from tunnelid.signal.consistency import inertial_channel_lag, relative_mismatch
 from tunnelid.signal.harmonic import aligned_harmonic_difference, difference, transfer
 from tunnelid.signal.harmonic_run import HarmonicRecordError, reduce_harmonic_record
 
@@ -40,6 +41,10 @@ NOTATIONS = _notation.NOTATIONS
 TABLE_COLUMNS = ("run_id", "dof", "mean_angle_deg", "frequency_hz", "wind_speed_m_s", "reduced_velocity",
                  "K", "amplitude", "derivative", "value", "std_error")
 LOADS = SPAN_LOADS
+#: A tare transfer phase beyond this (and three standard errors) is a channel lag warning. [deg]
+CHANNEL_LAG_DEGREES = 0.3
+#: Relative difference of runs.csv's wind speed and the measured one that quality.csv warns about. [-]
+WIND_SPEED_TOLERANCE = 0.05
 #: Below this mean wind speed a forced run counts as wind-off. [m/s]
 MIN_WIND_SPEED = 0.5
 
@@ -158,8 +163,15 @@ class FlutterDerivativeResult(QualityReport, ResultContract):
         list of str
             Runs, derivatives, quality warnings.
         """
-        warnings = int((self.quality_frame()["severity"] == "warning").sum())
-        return [f"{len(self.runs)} forced runs, {len(self.to_frame())} derivatives ({warnings} quality warnings)"]
+        quality = self.quality_frame()
+        warnings = int((quality["severity"] == "warning").sum())
+        lines = [f"{len(self.runs)} forced runs, {len(self.to_frame())} derivatives ({warnings} quality warnings)"]
+        for convention in ("total", "relative"):               # what the pitch channel was found to read
+            read = quality[quality["check"] == f"pitch_angle_{convention}"]
+            if len(read):
+                lines.append(f"pitch channel read as the {convention} angle in {len(read)} runs "
+                             f"(e.g. {read['message'].iloc[0]})")
+        return lines
 
     def to_frame(self, notation: str = "scanlan") -> pd.DataFrame:
         """The tidy table of the campaign format (one row per derivative of each forced run),
@@ -272,6 +284,36 @@ def _quality(info: RunInfo, reduction, aero, options: FlutterOptions, mismatch, 
     return findings
 
 
+def _pitch_angle_findings(*runs) -> list:
+    """quality.csv rows saying how the reader read each run's pitch channel (total or relative)."""
+    findings = []
+    for run in runs:
+        resolution = run.pitch_angle
+        if resolution is not None:
+            findings.append(QualityFinding.of(run.info.run_id, f"pitch_angle_{resolution.convention}",
+                                              resolution.channel_mean_deg, resolution.declared_mean_deg,
+                                              resolution.message, warn=False))
+    return findings
+
+
+def _channel_lag_findings(info: RunInfo, wind_off, loads, frequency: float) -> list:
+    """quality.csv rows: the lag of each load channel behind the motion seen in the tare transfer."""
+    findings = []
+    for index, load in enumerate(loads):
+        lag = inertial_channel_lag(wind_off.value[index], wind_off.se_real[index], wind_off.se_imag[index],
+                                   frequency=frequency)
+        if lag is None:
+            continue
+        warn = lag.significant and abs(math.degrees(lag.phase)) > CHANNEL_LAG_DEGREES
+        findings.append(QualityFinding.of(
+            info.run_id, f"channel_lag_{load}", math.degrees(-lag.phase), CHANNEL_LAG_DEGREES,
+            f"the tare's {load} lags the motion by {math.degrees(-lag.phase):.3g} deg (± {math.degrees(lag.phase_se):.2g})"
+            f" = {lag.lag * 1e3:.3g} ms: unequal conditioning of load and motion channels biases the derivatives; "
+            f"declare or remove the lag" if warn else f"tare {load} phase {math.degrees(lag.phase):.3g} deg "
+            f"(± {math.degrees(lag.phase_se):.2g}): no channel lag", warn))
+    return findings
+
+
 def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     chord = campaign.require_model("chord_m", "span_m").chord_m
     density = campaign.require_density()
@@ -305,6 +347,15 @@ def _reduce_forced(campaign: Campaign, info: RunInfo, options: FlutterOptions):
     amplitude = float(abs(reduction.fit.fundamental[0]))
     tare_amp_ratio = abs(tare_reduction.fit.fundamental[0]) / amplitude - 1
     findings = _quality(info, reduction, aero, options, mismatch, tare_reduction, tare_amp_ratio)
+    findings.extend(_pitch_angle_findings(run, tare_run))
+    findings.extend(_channel_lag_findings(info, wind_off, options.loads, tare_reduction.frequency))
+    if "wind_speed" in run.data.columns:
+        speed_mismatch = relative_mismatch(info.wind_speed_m_s, wind_speed)
+        if speed_mismatch is not None:
+            findings.append(QualityFinding.of(
+                info.run_id, "wind_speed_mismatch", speed_mismatch, WIND_SPEED_TOLERANCE,
+                f"runs.csv wind_speed_m_s {info.wind_speed_m_s:g} against the measured {wind_speed:.4g} m/s "
+                f"(the measured one is used)", speed_mismatch > WIND_SPEED_TOLERANCE))
     result = RunDerivatives(run_id=info.run_id, dof=info.dof, mean_angle_deg=info.mean_angle_deg,
                             frequency_hz=reduction.frequency, wind_speed_m_s=wind_speed,
                             reduced_velocity=estimate.reduced_velocity, K=estimate.K, amplitude=amplitude,
