@@ -38,8 +38,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 from tunnelid.aero.derivative_models import DerivativeSource
-from tunnelid.aero.notation import DERIVATIVES
-from tunnelid.errors import IdentificationError, OptionError
+from tunnelid.aero.multimode import (
+    B_POWER, CF_INDEX, DOFS, KF_INDEX, ModalDeck, StabilityResult, solve_multimode)
+from tunnelid.errors import OptionError
 
 __all__ = [
     "DOFS",
@@ -48,12 +49,10 @@ __all__ = [
     "StabilityResult",
     "aerodynamic_matrices",
     "solve_pk",
+    "modal_deck",
     "classical_flutter",
 ]
 
-#: The dofs of a sectional model, in the order of Scanlan's coordinates (h, alpha, p).
-DOFS = ("heave", "pitch", "sway")
-_I = {name: i for i, name in enumerate(DERIVATIVES)}
 
 
 @dataclass(frozen=True)
@@ -151,13 +150,7 @@ class SectionalStructure:
         return np.diag(m), np.diag(2.0 * zeta * m * omega), np.diag(m * omega**2)
 
 
-# Derivative behind each entry of the dimensionless damping (C_f) and stiffness (K_f) blocks, and
-# the power of B it carries (module docstring), rows/columns in Scanlan's order (h, alpha, p).
-_CF_NAMES = (("H1", "H2", "H5"), ("A1", "A2", "A5"), ("P5", "P2", "P1"))
-_KF_NAMES = (("H4", "H3", "H6"), ("A4", "A3", "A6"), ("P6", "P3", "P4"))
-_B_POWER = np.array([[0, 1, 0], [1, 2, 1], [0, 1, 0]])
-_CF_INDEX = np.array([[_I[n] for n in row] for row in _CF_NAMES])
-_KF_INDEX = np.array([[_I[n] for n in row] for row in _KF_NAMES])
+_CF_INDEX, _KF_INDEX, _B_POWER = CF_INDEX, KF_INDEX, B_POWER
 
 
 def _derivative_blocks(values, chord, keep=(0, 1, 2)):
@@ -196,137 +189,6 @@ def aerodynamic_matrices(values, *, chord_m: float, air_density_kg_m3: float, om
     return scale * cf, scale * np.asarray(omega, dtype=float)[..., None, None] * kf
 
 
-@dataclass(frozen=True)
-class StabilityResult:
-    """Damping and frequency of every branch against wind speed, and the flutter point.
-
-    Attributes
-    ----------
-    wind_speed : ndarray (n,)
-        U. [m/s]
-    modes : tuple of str
-        The branches, named after the still-air mode they start from.
-    frequency_hz, damping_ratio, reduced_velocity : ndarray (n, m)
-        Im(lambda)/(2 pi) [Hz], -Re(lambda)/|lambda| [-], V* = U/(f B) [-] per speed and branch.
-    extrapolated : ndarray (n, m) of bool
-        The derivatives at that point were held at a table end value.
-    converged : ndarray (n, m) of bool
-        The p-k iteration converged.
-    flutter_speed_m_s, flutter_frequency_hz : float or None
-        Lowest zero crossing of a branch's damping (None when stable over the sweep).
-    critical_mode : str or None
-        The branch that crosses.
-    divergence_speed_m_s : float or None
-        Lowest speed where a non-oscillating (real) root becomes positive: static divergence,
-        interpolated linearly between sweep points; the damping ratio of such a root jumps from
-        +1 to -1 there, which is not a flutter crossing.
-    iterations : int
-        Total p-k iterations (diagnostic).
-    """
-
-    wind_speed: np.ndarray
-    modes: tuple
-    frequency_hz: np.ndarray
-    damping_ratio: np.ndarray
-    reduced_velocity: np.ndarray
-    extrapolated: np.ndarray
-    converged: np.ndarray
-    flutter_speed_m_s: float | None
-    flutter_frequency_hz: float | None
-    critical_mode: str | None
-    divergence_speed_m_s: float | None
-    iterations: int
-    options: dict = field(default_factory=dict)
-
-
-class _PK:
-    """The p-k eigen-solver for one structure and one derivative source."""
-
-    def __init__(self, structure: SectionalStructure, source: DerivativeSource, tol, max_iter,
-                 frequency="modulus"):
-        if frequency not in ("modulus", "imaginary"):
-            raise OptionError(f"unknown p-k frequency '{frequency}' (expected modulus or imaginary)")
-        self.use_modulus = frequency == "modulus"
-        self.structure = structure
-        self.source = source
-        self.tol = tol
-        self.max_iter = max_iter
-        self.dofs = structure.dofs
-        self.n = len(self.dofs)
-        M, Cs, Ks = structure.matrices()
-        self.Minv = np.linalg.inv(M)
-        self.Cs, self.Ks = Cs, Ks
-        self.omega_n = np.sqrt(np.diag(Ks) / np.diag(M))
-        self.keep = [DOFS.index(d) for d in self.dofs]
-        grid = np.ix_(self.keep, self.keep)
-        self.cf_index, self.kf_index = _CF_INDEX[grid], _KF_INDEX[grid]
-        self.b_scale = float(structure.chord_m) ** _B_POWER[grid]
-        self.minv_ks = self.Minv @ self.Ks
-        self.minv_cs = self.Minv @ self.Cs
-        self.B = structure.chord_m
-        self.half_rho_b2 = 0.5 * structure.air_density_kg_m3 * structure.chord_m**2
-        self.iterations = 0
-
-    def state_eigenvalues(self, wind_speed, omega):
-        """Eigenvalues (m, 2n) of the state matrices with the aerodynamics at frequencies ``omega``."""
-        vstar = 2.0 * np.pi * wind_speed / (self.B * omega)
-        values = self.source.values(vstar)
-        w = self.half_rho_b2 * omega[:, None, None]
-        Ca = w * values[:, self.cf_index] * self.b_scale                 # C_a, module docstring
-        Ka = w * omega[:, None, None] * values[:, self.kf_index] * self.b_scale
-        n = self.n
-        A = np.zeros((omega.size, 2 * n, 2 * n))
-        A[:, :n, n:] = np.eye(n)
-        A[:, n:, :n] = self.Minv @ Ka - self.minv_ks
-        A[:, n:, n:] = self.Minv @ Ca - self.minv_cs
-        return np.linalg.eigvals(A), vstar
-
-    def solve(self, wind_speed, target):
-        """p-k at one speed for all branches; ``target`` (m,) complex: the expected eigenvalues.
-
-        Returns (eigenvalues (m,), reduced velocity (m,), converged (m,)).
-        """
-        start = np.abs(target) if self.use_modulus else np.abs(target.imag)
-        omega = np.maximum(start, 1e-3 * self.omega_n.min())
-        converged = np.zeros(omega.size, dtype=bool)
-        lam = target.copy()
-        vstar = None
-        floor = 1e-4 * self.omega_n.min()
-        previous = None
-        for _ in range(self.max_iter):
-            self.iterations += 1
-            eig, vstar = self.state_eigenvalues(wind_speed, omega)
-            upper = np.where(eig.imag >= 0, eig, np.conj(eig))     # one of each conjugate pair
-            pick = np.argmin(np.abs(upper - target[:, None]), axis=1)
-            lam = upper[np.arange(omega.size), pick]
-            mapped = np.maximum(np.abs(lam) if self.use_modulus else lam.imag, floor)
-            converged = np.abs(mapped - omega) <= self.tol * omega
-            if converged.all():
-                break
-            # Secant step on g(omega) = mapped(omega) - omega (fixed-point step as a fallback).
-            new_omega = mapped
-            if previous is not None:
-                g, g_prev = mapped - omega, previous[1] - previous[0]
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    secant = omega - g * (omega - previous[0]) / (g - g_prev)
-                usable = np.isfinite(secant) & (secant > 0.5 * omega) & (secant < 2.0 * omega)
-                new_omega = np.where(usable, secant, mapped)
-            previous = (omega, mapped)
-            omega = np.maximum(new_omega, floor)
-        return lam, vstar, converged
-
-
-def _validate_speeds(wind_speeds):
-    speeds = np.asarray(wind_speeds, dtype=float)
-    if speeds.ndim != 1 or speeds.size < 2:
-        raise OptionError("the wind speed sweep needs at least two speeds")
-    if np.any(~np.isfinite(speeds)) or np.any(speeds <= 0):
-        raise OptionError("wind speeds must be positive and finite")
-    if np.any(np.diff(speeds) <= 0):
-        raise OptionError("wind speeds must be strictly increasing")
-    return speeds
-
-
 def solve_pk(structure: SectionalStructure, source: DerivativeSource, *, wind_speeds,
              tol: float = 1e-9, max_iter: int = 60, refine: bool = True,
              frequency: str = "modulus") -> StabilityResult:
@@ -362,112 +224,32 @@ def solve_pk(structure: SectionalStructure, source: DerivativeSource, *, wind_sp
     InputError
         When the source lacks a derivative the structure's dofs need.
     """
-    speeds = _validate_speeds(wind_speeds)
-    source.check_covers(structure.dofs)
-    solver = _PK(structure, source, tol, max_iter, frequency)
-    m = solver.n
-    lam = np.zeros((speeds.size, m), dtype=complex)
-    vstar = np.zeros((speeds.size, m))
-    ok = np.zeros((speeds.size, m), dtype=bool)
-    # Start each branch from its still-air eigenvalue.
-    zeta0 = np.array([structure.mode(d).damping_ratio for d in structure.dofs])
-    still = solver.omega_n * (-zeta0 + 1j * np.sqrt(1.0 - zeta0**2))
-    start = _lead_in(solver, structure, speeds[0], still)
-    for i, U in enumerate(speeds):
-        if i == 0:
-            target = start
-        elif i == 1:
-            target = lam[0]
-        else:   # linear extrapolation in U of the branch's eigenvalue
-            slope = (lam[i - 1] - lam[i - 2]) / (speeds[i - 1] - speeds[i - 2])
-            target = lam[i - 1] + slope * (U - speeds[i - 1])
-        lam[i], vstar[i], ok[i] = solver.solve(U, target)
-    frequency = lam.imag / (2 * np.pi)
-    damping = -lam.real / np.abs(lam)
-    flags = source.extrapolated(vstar)
-    speed, freq, mode = _first_crossing(solver, speeds, lam, damping, refine)
-    return StabilityResult(
-        wind_speed=speeds, modes=structure.dofs, frequency_hz=frequency, damping_ratio=damping,
-        reduced_velocity=vstar, extrapolated=flags, converged=ok, flutter_speed_m_s=speed,
-        flutter_frequency_hz=freq, critical_mode=mode,
-        divergence_speed_m_s=_divergence(speeds, lam, solver.omega_n.min()),
-        iterations=solver.iterations,
-        options={"method": "p-k", "pk_frequency": frequency, "tol": tol, "max_iter": max_iter, "refine": refine,
-                 "branch_tracking": "nearest to the linear extrapolation in U",
-                 "structural_damping": "viscous, c_j = 2 zeta_j m_j omega_j (still-air modes)"})
+    deck = modal_deck(structure)
+    return solve_multimode(deck, source, wind_speeds=wind_speeds, tol=tol, max_iter=max_iter,
+                           refine=refine, frequency=frequency)
 
 
-def _lead_in(solver, structure, first_speed, still):
-    """The branches' eigenvalues near ``first_speed``, followed up from a low speed.
+def modal_deck(structure: SectionalStructure) -> ModalDeck:
+    """The section as the one-node deck of the multimode solver (unit shapes, weight 1 m).
 
-    A sweep that starts at a high speed would otherwise attach the branches to the still-air
-    eigenvalues directly; from V* = 0.5 of the lowest mode a hidden geometric ramp of 20 speeds
-    keeps each branch's identity up to the first speed of the sweep.
+    Parameters
+    ----------
+    structure : SectionalStructure
+        Section per unit length and its still-air modes.
+
+    Returns
+    -------
+    ModalDeck
+        One mode per dof, generalised masses m, I, m per unit length.
     """
-    low = 0.5 * structure.chord_m * min(m.frequency_hz for m in structure.modes)
-    if first_speed <= 4.0 * low:
-        return still
-    ramp = np.geomspace(low, first_speed, 21)[:-1]
-    previous = [still, still]
-    for k, U in enumerate(ramp):
-        if k < 2:
-            target = previous[-1]
-        else:
-            slope = (previous[-1] - previous[-2]) / (ramp[k - 1] - ramp[k - 2])
-            target = previous[-1] + slope * (U - ramp[k - 1])
-        lam, _, _ = solver.solve(U, target)
-        previous = [previous[-1], lam]
-    slope = (previous[-1] - previous[-2]) / (ramp[-1] - ramp[-2])
-    return previous[-1] + slope * (first_speed - ramp[-1])
-
-
-def _first_crossing(solver, speeds, lam, damping, refine):
-    """Lowest speed where an oscillating branch's damping goes from positive to non-positive."""
-    oscillating = lam.imag > 1e-6 * solver.omega_n.min()
-    best = None
-    for j in range(damping.shape[1]):
-        down = np.flatnonzero((damping[:-1, j] > 0) & (damping[1:, j] <= 0)
-                              & oscillating[:-1, j] & oscillating[1:, j])
-        if down.size == 0:
-            continue
-        i = int(down[0])
-        if best is None or speeds[i] < speeds[best[1]]:
-            best = (j, i)
-    if best is None:
-        return None, None, None
-    j, i = best
-    u0, u1, z0, z1 = speeds[i], speeds[i + 1], damping[i, j], damping[i + 1, j]
-
-    def branch(U):
-        s = (U - u0) / (u1 - u0)
-        target = lam[i] + s * (lam[i + 1] - lam[i])
-        eig, _, converged = solver.solve(U, target)
-        if not converged[j]:
-            raise IdentificationError(f"p-k did not converge at U = {U:.4g} m/s near flutter")
-        return eig[j]
-
-    if refine:
-        speed = brentq(lambda U: -branch(U).real, u0, u1, xtol=1e-9 * u1, rtol=1e-12)
-        frequency = branch(speed).imag / (2 * np.pi)
-    else:
-        speed = u0 + z0 * (u1 - u0) / (z0 - z1)
-        s = (speed - u0) / (u1 - u0)
-        frequency = ((1 - s) * lam[i, j].imag + s * lam[i + 1, j].imag) / (2 * np.pi)
-    return float(speed), float(frequency), solver.dofs[j]
-
-
-def _divergence(speeds, lam, omega_ref):
-    """Lowest speed where a non-oscillating root crosses into the right half-plane (or None)."""
-    real_root = np.abs(lam.imag) <= 1e-6 * omega_ref
-    found = []
-    for j in range(lam.shape[1]):
-        up = np.flatnonzero(real_root[:-1, j] & real_root[1:, j]
-                            & (lam[:-1, j].real <= 0) & (lam[1:, j].real > 0))
-        if up.size:
-            i = int(up[0])
-            r0, r1 = lam[i, j].real, lam[i + 1, j].real
-            found.append(speeds[i] + (speeds[i + 1] - speeds[i]) * (-r0) / (r1 - r0))
-    return float(min(found)) if found else None
+    mass = {"heave": structure.mass_kg_per_m, "pitch": structure.inertia_kg_m2_per_m,
+            "sway": structure.mass_kg_per_m}
+    dofs = structure.dofs
+    return ModalDeck.from_section(
+        dofs=dofs, frequency_hz=[structure.mode(d).frequency_hz for d in dofs],
+        damping_ratio=[structure.mode(d).damping_ratio for d in dofs],
+        mass=[mass[d] for d in dofs], chord_m=structure.chord_m,
+        air_density_kg_m3=structure.air_density_kg_m3)
 
 
 def classical_flutter(structure: SectionalStructure, source: DerivativeSource, *,

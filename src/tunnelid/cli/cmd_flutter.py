@@ -17,7 +17,11 @@ def register(parser) -> None:
     parser.add_argument("derivatives", type=Path, nargs="?",
                         help="tidy flutter-derivative table (Scanlan; reduced_velocity, derivative, value); "
                              "not with --model theodorsen or quasi-steady")
-    parser.add_argument("--structure", type=Path, required=True, help="STRUCTURE.toml of the section")
+    parser.add_argument("--structure", type=Path, default=None,
+                        help="STRUCTURE.toml of the section (required unless --bridge)")
+    parser.add_argument("--bridge", type=Path, default=None,
+                        help="a bridge model folder: multimode flutter over its still-air modes "
+                             "(its own derivative table; not with DERIVATIVES or --structure)")
     parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     parser.add_argument("--model", choices=("table", "theodorsen", "quasi-steady"), default=None,
                         help="derivative source (default: table if DERIVATIVES is given, else an error)")
@@ -66,6 +70,12 @@ def handle(args) -> int:
     from tunnelid.pipelines import stability
     from tunnelid.tables import staged_output
 
+    if args.bridge is not None:
+        from tunnelid.cli._flutter_bridge import handle_bridge
+
+        return handle_bridge(args, _speeds(args.speeds))
+    if args.structure is None:
+        raise OptionError("give --structure STRUCTURE.toml (or --bridge BRIDGE)")
     model = args.model or ("table" if args.derivatives is not None else None)
     if model is None:
         raise OptionError("give a derivative table (DERIVATIVES.csv) or --model theodorsen|quasi-steady")

@@ -1,0 +1,304 @@
+"""Pipeline: the whole bridge from the sectional tables — multimode flutter and buffeting.
+
+Chains :func:`tunnelid.io.bridge_model.read_bridge_model`, the derivative source of the stability
+pipeline, the multimode p-k solver :func:`tunnelid.aero.multimode.solve_multimode` and the
+frequency-domain buffeting :func:`tunnelid.aero.buffeting.buffeting_response`, and shapes the
+results into the bridge model's outputs (docs/bridge.md): ``flutter.json``, ``modes_in_wind.csv``,
+``buffeting_rms.csv``, ``buffeting_psd.csv``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from tunnelid.aero.buffeting import AdmittanceModel, BuffetingResult, buffeting_response
+from tunnelid.aero.derivative_models import DerivativeSource
+from tunnelid.aero.multimode import StabilityResult, solve_multimode
+from tunnelid.aero.static import QuasiSteadyCoefficients
+from tunnelid.errors import InputError, OptionError
+from tunnelid.io.bridge_model import BridgeModel, read_admittance_table, read_bridge_model
+from tunnelid.io.provenance import describe_inputs
+from tunnelid.pipelines.stability import StabilityOptions, make_source, static_inputs_at
+from tunnelid.records.provenance import Provenance
+
+__all__ = ["BridgeFlutterRun", "BridgeBuffetingRun", "run_flutter", "run_buffeting", "derivative_source",
+           "static_coefficients", "modes_in_wind_frame", "bridge_flutter_document", "buffeting_frames",
+           "TUNNEL_DOFS"]
+
+#: Output names of the deck dofs (tunnel axes), in Scanlan's order (h, alpha, p) of the science.
+TUNNEL_DOFS = ("heave", "torsion", "sway")
+
+
+@dataclass(frozen=True)
+class BridgeFlutterRun:
+    """Multimode flutter of a bridge model, with the model, the source and the provenance."""
+
+    result: StabilityResult
+    model: BridgeModel
+    source: DerivativeSource
+    provenance: Provenance
+    notes: tuple = field(default_factory=tuple)
+
+
+@dataclass(frozen=True)
+class BridgeBuffetingRun:
+    """Frequency-domain buffeting of a bridge model."""
+
+    result: BuffetingResult
+    model: BridgeModel
+    provenance: Provenance
+    notes: tuple = field(default_factory=tuple)
+
+
+def derivative_source(model: BridgeModel, *, interpolation: str = "pchip", zero_missing: bool = False):
+    """The flutter-derivative source of the model's table (the stability pipeline's rules).
+
+    Parameters
+    ----------
+    model : BridgeModel
+        The bridge model (its ``[deck] derivatives``).
+    interpolation : {"pchip", "linear"}
+        Between table points, in K^n H.
+    zero_missing : bool
+        Derivatives the deck's dofs need but the table lacks are zero (else an error).
+
+    Returns
+    -------
+    DerivativeSource
+        The table source, checked to cover the deck's dofs.
+    """
+    if model.derivatives is None:
+        raise InputError("[deck]: 'derivatives' is missing", file=str(model.folder))
+    options = StabilityOptions(model="table", interpolation=interpolation, zero_missing=zero_missing)
+    source = make_source(options, table=model.derivatives, dofs=model.deck.dofs)
+    try:
+        source.check_covers(model.deck.dofs)
+    except InputError as error:
+        raise InputError(f"{error} (the mode shapes move {', '.join(model.deck.dofs)})",
+                         file=str(model.derivatives_path)) from None
+    return source
+
+
+def run_flutter(folder, *, wind_speeds=tuple(np.linspace(5.0, 150.0, 200)), interpolation: str = "pchip",
+                zero_missing: bool = False, source: DerivativeSource | None = None) -> BridgeFlutterRun:
+    """Multimode flutter of the bridge model in ``folder``.
+
+    Parameters
+    ----------
+    folder : path-like
+        Bridge model folder.
+    wind_speeds : sequence of float
+        Strictly increasing sweep. [m/s]
+    interpolation : {"pchip", "linear"}
+        Derivative table interpolation.
+    zero_missing : bool
+        Treat derivatives the dofs need but the table lacks as zero.
+    source : DerivativeSource, optional
+        Use this source instead of the model's table (e.g. a perturbed table).
+
+    Returns
+    -------
+    BridgeFlutterRun
+        Branches against U, the flutter point, notes and provenance.
+    """
+    model = read_bridge_model(folder, need_derivatives=source is None)
+    if source is None:
+        source = derivative_source(model, interpolation=interpolation, zero_missing=zero_missing)
+    result = solve_multimode(model.deck, source, wind_speeds=wind_speeds, method="multimode p-k")
+    notes = []
+    if result.extrapolated.any():
+        notes.append(f"derivatives held at the table's end values at {int(result.extrapolated.sum())} points")
+    if not result.converged.all():
+        notes.append(f"p-k did not converge at {int((~result.converged).sum())} points")
+    if result.flutter_speed_m_s is None:
+        notes.append(f"no flutter between {result.wind_speed[0]:.4g} and {result.wind_speed[-1]:.4g} m/s")
+    elif source.extrapolated(np.array([result.flutter_speed_m_s / (result.flutter_frequency_hz
+                                                                   * model.deck.chord_m)]))[0]:
+        notes.append("the flutter point lies outside the derivative table: extrapolated")
+    provenance = Provenance(
+        method="multimode p-k flutter (tunnelid.aero.multimode.solve_multimode)",
+        options={"wind_speed_m_s": {"min": float(result.wind_speed[0]), "max": float(result.wind_speed[-1]),
+                                    "count": int(result.wind_speed.size)},
+                 "derivatives": source.describe(), **result.options},
+        inputs=describe_inputs(model.files),
+        extra={"bridge": {"title": model.title, "modes": list(model.mode_ids), "nodes": int(model.deck.x_m.size),
+                          "chord_m": model.deck.chord_m, "air_density_kg_m3": model.deck.air_density_kg_m3,
+                          "dofs": list(model.deck.dofs)}})
+    return BridgeFlutterRun(result=result, model=model, source=source, provenance=provenance, notes=tuple(notes))
+
+
+def modes_in_wind_frame(run: BridgeFlutterRun) -> pd.DataFrame:
+    """``modes_in_wind.csv``: wind_speed_m_s, mode, frequency_hz, damping_ratio (+ diagnostics).
+
+    Parameters
+    ----------
+    run : BridgeFlutterRun
+        The flutter run.
+
+    Returns
+    -------
+    DataFrame
+        One row per speed and branch.
+    """
+    r = run.result
+    n, m = r.damping_ratio.shape
+    return pd.DataFrame({
+        "wind_speed_m_s": np.repeat(r.wind_speed, m),
+        "mode": np.tile(np.array(run.model.mode_ids), n),
+        "frequency_hz": r.frequency_hz.ravel(),
+        "damping_ratio": r.damping_ratio.ravel(),
+        "reduced_velocity": r.reduced_velocity.ravel(),
+        "extrapolated": r.extrapolated.ravel(),
+        "converged": r.converged.ravel(),
+    })
+
+
+def bridge_flutter_document(run: BridgeFlutterRun) -> dict:
+    """``flutter.json`` of a bridge (docs/bridge.md).
+
+    Parameters
+    ----------
+    run : BridgeFlutterRun
+        The flutter run.
+
+    Returns
+    -------
+    dict
+        flutter_speed_m_s, flutter_frequency_hz, critical_mode, divergence_speed_m_s, modes_used, notes.
+    """
+    r = run.result
+    critical = None if r.critical_mode is None else run.model.mode_ids[r.modes.index(r.critical_mode)]
+    return {
+        "flutter_speed_m_s": r.flutter_speed_m_s,
+        "flutter_frequency_hz": r.flutter_frequency_hz,
+        "critical_mode": critical,
+        "flutter_reduced_velocity": (None if r.flutter_speed_m_s is None else
+                                     r.flutter_speed_m_s / (r.flutter_frequency_hz * run.model.deck.chord_m)),
+        "divergence_speed_m_s": r.static_divergence_speed_m_s,
+        "divergence_speed_branch_m_s": r.divergence_speed_m_s,
+        "modes_used": list(run.model.mode_ids),
+        "wind_speed_range_m_s": [float(r.wind_speed[0]), float(r.wind_speed[-1])],
+        "derivative_model": run.source.kind,
+        "notes": list(run.notes),
+    }
+
+
+def static_coefficients(model: BridgeModel) -> QuasiSteadyCoefficients:
+    """The deck's static coefficients and slopes: given in ``[deck]`` or read from ``static``.
+
+    Parameters
+    ----------
+    model : BridgeModel
+        The bridge model.
+
+    Returns
+    -------
+    QuasiSteadyCoefficients
+        C_D, C_L, C_M [-] and slopes [1/rad] at ``[deck] mean_angle_deg``.
+    """
+    if model.static is not None:
+        return model.static
+    if model.static_path is not None:
+        return static_inputs_at(model.static_path, mean_angle_deg=model.mean_angle_deg)
+    raise InputError("buffeting needs the static coefficients: [deck] static = folder, or CD, CL, CM, "
+                     "dCD_dalpha, dCL_dalpha, dCM_dalpha", file=str(model.folder) + "/bridge.toml")
+
+
+def run_buffeting(folder, *, wind_speeds, frequency=None, interpolation: str = "pchip", zero_missing: bool = False,
+                  admittance: str | None = None) -> BridgeBuffetingRun:
+    """Frequency-domain buffeting of the bridge model in ``folder`` (seed Eq. 2 and 5).
+
+    Parameters
+    ----------
+    folder : path-like
+        Bridge model folder with a ``[wind]`` table.
+    wind_speeds : sequence of float
+        Mean wind speeds. [m/s]
+    frequency : sequence of float, optional
+        Frequency grid (increasing, > 0) [Hz]; default 1000 points from 0.002 Hz to twice the
+        highest mode's frequency.
+    interpolation : {"pchip", "linear"}
+        Derivative table interpolation.
+    zero_missing : bool
+        Treat derivatives the dofs need but the table lacks as zero.
+    admittance : str, optional
+        Override ``[wind] admittance`` with unity, sears or davenport.
+
+    Returns
+    -------
+    BridgeBuffetingRun
+        Response PSD and RMS at every node.
+    """
+    model = read_bridge_model(folder)
+    if model.turbulence is None:
+        raise InputError("buffeting needs a [wind] table", file=str(model.folder) + "/bridge.toml")
+    source = derivative_source(model, interpolation=interpolation, zero_missing=zero_missing)
+    static = static_coefficients(model)
+    if frequency is None:
+        frequency = np.linspace(0.002, 2.0 * model.deck.frequency_hz.max(), 1000)
+    kind = admittance or model.admittance
+    if kind == "table":
+        if model.admittance_path is None:
+            raise OptionError("admittance 'table' needs [wind] admittance = path to admittance.csv")
+        vstar, chi = read_admittance_table(model.admittance_path)
+        adm = AdmittanceModel(kind="table", static=static, reduced_velocity=vstar, chi=chi)
+    else:
+        adm = AdmittanceModel(kind=kind, static=static)
+    result = buffeting_response(model.deck, source, adm, model.turbulence, wind_speeds=wind_speeds,
+                                frequency=frequency)
+    notes = []
+    f = result.frequency_hz
+    top = 2 * np.pi * model.deck.frequency_hz.max()
+    if f[-1] < 1.5 * top / (2 * np.pi):
+        notes.append(f"the frequency grid ends at {f[-1]:.3g} Hz, below 1.5 x the highest mode "
+                     f"({model.deck.frequency_hz.max():.3g} Hz): the RMS misses its tail")
+    provenance = Provenance(
+        method="frequency-domain buffeting (tunnelid.aero.buffeting.buffeting_response)",
+        options={"wind_speed_m_s": [float(u) for u in result.wind_speed],
+                 "frequency_hz": {"min": float(f[0]), "max": float(f[-1]), "count": int(f.size)},
+                 "derivatives": source.describe(), "static": vars(static), **result.options,
+                 "turbulence": vars(model.turbulence)},
+        inputs=describe_inputs(model.files))
+    return BridgeBuffetingRun(result=result, model=model, provenance=provenance, notes=tuple(notes))
+
+
+def buffeting_frames(run: BridgeBuffetingRun, *, psd: bool = True):
+    """``buffeting_rms.csv`` and ``buffeting_psd.csv`` frames (tunnel-axes dof names).
+
+    Parameters
+    ----------
+    run : BridgeBuffetingRun
+        The buffeting run.
+    psd : bool
+        Also build the (large) PSD frame.
+
+    Returns
+    -------
+    (DataFrame, DataFrame or None)
+        RMS (wind_speed_m_s, node, x_m, dof, rms) and PSD (…, frequency_hz, psd).
+    """
+    r = run.result
+    nodes = np.array(run.model.node_ids)
+    s, k, d = r.rms.shape
+    rms = pd.DataFrame({
+        "wind_speed_m_s": np.repeat(r.wind_speed, k * d),
+        "node": np.tile(np.repeat(nodes, d), s),
+        "x_m": np.tile(np.repeat(r.x_m, d), s),
+        "dof": np.tile(np.array(TUNNEL_DOFS, dtype=object), s * k),
+        "rms": r.rms.ravel(),
+    })
+    if not psd:
+        return rms, None
+    nf = r.frequency_hz.size
+    frame = pd.DataFrame({
+        "wind_speed_m_s": np.repeat(r.wind_speed, k * d * nf),
+        "node": np.tile(np.repeat(nodes, d * nf), s),
+        "x_m": np.tile(np.repeat(r.x_m, d * nf), s),
+        "dof": np.tile(np.repeat(np.array(TUNNEL_DOFS, dtype=object), nf), s * k),
+        "frequency_hz": np.tile(r.frequency_hz, s * k * d),
+        "psd": r.psd.ravel(),
+    })
+    return rms, frame
