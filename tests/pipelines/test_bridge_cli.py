@@ -58,3 +58,41 @@ def test_buffeting_without_wind_is_an_error(tmp_path):
     out = tmp_path / "out"
     assert main(["buffeting", str(folder), "-o", str(out)]) != 0
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_flutter_uncertainty_option_writes_the_table(tmp_path):
+    """Two modes of the sample (the symmetric pair) and 3 % standard errors on A2 and A3 only."""
+    folder = tmp_path / "bridge"
+    shutil.copytree(SAMPLE, folder)
+    modes = pd.read_csv(folder / "modes.csv")
+    modes[modes["mode"].isin([2, 4])].to_csv(folder / "modes.csv", index=False)
+    shapes = pd.read_csv(folder / "shapes.csv")
+    shapes[shapes["mode"].isin([2, 4])].to_csv(folder / "shapes.csv", index=False)
+    ads = pd.read_csv(folder / "ads.csv")
+    ads["std_error"] = np.where(ads["derivative"].isin(["A2", "A3"]), 0.03 * ads["value"].abs(), 0.0)
+    ads.to_csv(folder / "ads.csv", index=False)
+    out = tmp_path / "flutter"
+    assert main(["flutter", "--bridge", str(folder), "-o", str(out), "--speeds", "60:95:8", "--uncertainty", "12",
+                 "-q"]) == 0
+    document = json.loads((out / "flutter.json").read_text())["uncertainty"]
+    assert document["nominal_m_s"] == pytest.approx(77.48, abs=0.01)
+    assert 0.1 < document["linearised_std_m_s"] < 2.0
+    assert document["interval_m_s"][0] < document["nominal_m_s"] < document["interval_m_s"][1]
+    table = pd.read_csv(out / "flutter_uncertainty.csv")
+    assert set(table["derivative"][:2]) == {"A2", "A3"}
+    assert table["variance_share"].sum() == pytest.approx(1.0)
+    assert main(["flutter", "--bridge", str(folder), "-o", str(tmp_path / "x"), "--uncertainty", "3"]) != 0
+
+
+def test_simulate_wind_writes_a_reproducible_field(tmp_path):
+    args = ["simulate", "wind", str(SAMPLE), "--speed", "30", "--duration", "120", "--rate", "5", "--seed", "11",
+            "--format", "csv", "-q"]
+    assert main(args + ["-o", str(tmp_path / "a")]) == 0
+    assert main(args + ["-o", str(tmp_path / "b")]) == 0
+    a = pd.read_csv(tmp_path / "a" / "wind_field.csv")
+    b = pd.read_csv(tmp_path / "b" / "wind_field.csv")
+    pd.testing.assert_frame_equal(a, b)
+    assert a.shape == (600, 1 + 2 * 41) and list(a.columns[:2]) == ["time_s", "u_1"]
+    assert main(["simulate", "wind", str(SAMPLE), "--speed", "-3", "-o", str(tmp_path / "c")]) != 0
+    assert not (tmp_path / "c").exists()

@@ -318,7 +318,7 @@ class StabilityResult:
 
 #: Two candidate eigenvalues within this relative distance of each other (to the target) are
 #: told apart by their eigenvectors (mode veering).
-_AMBIGUOUS = 0.05
+_AMBIGUOUS = 0.01
 
 
 class _PK:
@@ -435,13 +435,17 @@ class _PK:
         return lam, vstar, converged, last
 
     def eigenvectors(self, A, lam):
-        """Displacement part (m, n) of the eigenvector of each A[r] (m, 2n, 2n) nearest lam[r]."""
-        values, vec = np.linalg.eig(A)
-        upper = np.where(values.imag >= 0, values, np.conj(values))
-        pick = np.argmin(np.abs(upper - lam[:, None]), axis=1)
-        idx = np.arange(lam.size)
-        v = vec[idx, : self.n, pick]
-        return np.where(values[idx, pick].imag[:, None] >= 0, v, np.conj(v))
+        """Displacement part (m, n) of the eigenvector of each A[r] (m, 2n, 2n) for lam[r].
+
+        One step of inverse iteration with a shift a hair off the converged eigenvalue: the
+        solution is the eigenvector to within (shift offset / eigenvalue gap).
+        """
+        m, size = lam.size, 2 * self.n
+        shift = lam * (1.0 + 1e-9) + 1e-12 * np.abs(lam).max()
+        system = A.astype(complex) - shift[:, None, None] * np.eye(size)
+        start = np.ones((m, size, 1), dtype=complex)
+        v = np.linalg.solve(system, start)[:, : self.n, 0]
+        return v / np.linalg.norm(v, axis=1, keepdims=True)
 
     def remember(self, lam, matrices):
         """Keep the branches' eigenvectors (of their last state matrices) for the next speed."""

@@ -28,12 +28,20 @@ def handle_bridge(args, speeds) -> int:
                                          ("--model", args.model not in (None, "table")),
                                          ("--static", args.static is not None),
                                          ("--mean-angle", args.mean_angle is not None)) if given]
+    if args.uncertainty is not None and args.uncertainty < 10:
+        raise OptionError(f"--uncertainty: at least 10 Monte Carlo samples, got {args.uncertainty}")
     if clashing:
         raise OptionError(f"--bridge reads its own tables: do not give {', '.join(clashing)}")
     outcome = bridge.run_flutter(args.bridge, wind_speeds=speeds, interpolation=args.interpolation,
                                  zero_missing=args.zero_missing)
     document = bridge.bridge_flutter_document(outcome)
+    uncertainty = None
+    if args.uncertainty:
+        uncertainty = bridge.flutter_uncertainty(outcome, samples=args.uncertainty, seed=args.seed)
+        document["uncertainty"] = bridge.uncertainty_document(uncertainty)
     with staged_output(args.output) as out:
+        if uncertainty is not None:
+            out.write_table("flutter_uncertainty.csv", bridge.uncertainty_frame(uncertainty))
         out.write_table("modes_in_wind.csv", bridge.modes_in_wind_frame(outcome))
         out.write_json("flutter.json", document)
         out.write_json("metadata.json", outcome.provenance.to_dict())
@@ -43,6 +51,12 @@ def handle_bridge(args, speeds) -> int:
         else:
             print(f"flutter at {document['flutter_speed_m_s']:.2f} m/s, {document['flutter_frequency_hz']:.4f} Hz "
                   f"(branch of mode {document['critical_mode']}) -> {args.output}")
+        if uncertainty is not None:
+            u = document["uncertainty"]
+            print(f"flutter speed {u['nominal_m_s']:.2f} m/s, Monte Carlo {u['monte_carlo_mean_m_s']:.2f} "
+                  f"+- {u['monte_carlo_std_m_s']:.2f} m/s ({100 * u['interval_level']:.0f} %: "
+                  f"{u['interval_m_s'][0]:.2f}-{u['interval_m_s'][1]:.2f}), linearised +- "
+                  f"{u['linearised_std_m_s']:.2f}; dominated by {', '.join(u['dominant_derivatives'])}")
         if document["divergence_speed_m_s"] is not None:
             print(f"static divergence at {document['divergence_speed_m_s']:.2f} m/s")
         for note in outcome.notes:

@@ -22,6 +22,10 @@ def register(parser) -> None:
     parser.add_argument("--bridge", type=Path, default=None,
                         help="a bridge model folder: multimode flutter over its still-air modes "
                              "(its own derivative table; not with DERIVATIVES or --structure)")
+    parser.add_argument("--uncertainty", type=int, default=None, metavar="N",
+                        help="with --bridge: propagate the table's std_error to the flutter speed "
+                             "(N Monte Carlo samples and a linearised check; flutter_uncertainty.csv)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of --uncertainty (default 0)")
     parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     parser.add_argument("--model", choices=("table", "theodorsen", "quasi-steady"), default=None,
                         help="derivative source (default: table if DERIVATIVES is given, else an error)")
@@ -76,6 +80,8 @@ def handle(args) -> int:
         return handle_bridge(args, _speeds(args.speeds))
     if args.structure is None:
         raise OptionError("give --structure STRUCTURE.toml (or --bridge BRIDGE)")
+    if args.uncertainty is not None:
+        raise OptionError("--uncertainty works with --bridge (a section: a bridge folder of one node)")
     model = args.model or ("table" if args.derivatives is not None else None)
     if model is None:
         raise OptionError("give a derivative table (DERIVATIVES.csv) or --model theodorsen|quasi-steady")

@@ -15,16 +15,18 @@ import numpy as np
 import pandas as pd
 
 from tunnelid.aero.buffeting import AdmittanceModel, BuffetingResult, buffeting_response
-from tunnelid.aero.derivative_models import DerivativeSource
+from tunnelid.aero.derivative_models import DerivativeSource, TableDerivatives
+from tunnelid.aero.flutter_uncertainty import FlutterUncertainty, flutter_speed_uncertainty
 from tunnelid.aero.multimode import StabilityResult, solve_multimode
 from tunnelid.aero.static import QuasiSteadyCoefficients
+from tunnelid.aero.wind_field import WindField, simulate_wind_field
 from tunnelid.errors import InputError, OptionError
 from tunnelid.io.bridge_model import BridgeModel, read_admittance_table, read_bridge_model
 from tunnelid.io.provenance import describe_inputs
 from tunnelid.pipelines.stability import StabilityOptions, make_source, static_inputs_at
 from tunnelid.records.provenance import Provenance
 
-__all__ = ["BridgeFlutterRun", "BridgeBuffetingRun", "run_flutter", "run_buffeting", "derivative_source",
+__all__ = ["WindFieldRun", "run_wind_field", "wind_field_frame", "flutter_uncertainty", "uncertainty_frame", "uncertainty_document", "BridgeFlutterRun", "BridgeBuffetingRun", "run_flutter", "run_buffeting", "derivative_source",
            "static_coefficients", "modes_in_wind_frame", "bridge_flutter_document", "buffeting_frames",
            "TUNNEL_DOFS"]
 
@@ -302,3 +304,158 @@ def buffeting_frames(run: BridgeBuffetingRun, *, psd: bool = True):
         "psd": r.psd.ravel(),
     })
     return rms, frame
+
+
+def flutter_uncertainty(run: BridgeFlutterRun, *, samples: int = 200, seed: int = 0, level: float = 0.95,
+                        correlation: dict | None = None) -> FlutterUncertainty:
+    """The flutter speed of ``run`` with the uncertainty of its derivative table's standard errors.
+
+    Each perturbed table is solved over a window around the nominal flutter speed (0.7-1.3 U_f,
+    13 speeds, the branches followed up from low speed), widened to 0.3-2 U_f when a sample does
+    not flutter there.
+
+    Parameters
+    ----------
+    run : BridgeFlutterRun
+        A flutter run on a derivative table with a ``std_error`` column.
+    samples : int
+        Monte Carlo samples.
+    seed : int
+        Seed of the draws.
+    level : float
+        Probability of the interval.
+    correlation : dict, optional
+        ``{(name_a, name_b): rho}`` between derivatives at one V*.
+
+    Returns
+    -------
+    FlutterUncertainty
+        Nominal value, Monte Carlo and linearised spread, sensitivities.
+    """
+    r = run.result
+    if r.flutter_speed_m_s is None:
+        raise OptionError("no flutter in the sweep: widen --speeds before asking for its uncertainty")
+    if run.model.derivatives is None or run.source.kind != "table":
+        raise OptionError("the uncertainty needs the model's derivative table")
+    method = getattr(run.source, "method", "pchip")
+    zero = tuple(n for n in run.source.available if n not in run.model.derivatives.points)
+    uf = r.flutter_speed_m_s
+
+    def speed(points):
+        source = TableDerivatives({n: (v, x) for n, (v, x, _se) in points.items()}, method=method, zero=zero)
+        for window in ((0.7, 1.3, 13), (0.3, 2.0, 40)):
+            result = solve_multimode(run.model.deck, source, wind_speeds=np.linspace(window[0] * uf, window[1] * uf,
+                                                                                    window[2]))
+            if result.flutter_speed_m_s is not None:
+                return result.flutter_speed_m_s
+        return None
+
+    return flutter_speed_uncertainty(run.model.derivatives.points, speed, samples=samples, seed=seed, level=level,
+                                     correlation=correlation, nominal_frequency_hz=r.flutter_frequency_hz,
+                                     chord_m=run.model.deck.chord_m)
+
+
+def uncertainty_frame(result: FlutterUncertainty) -> pd.DataFrame:
+    """``flutter_uncertainty.csv``: one row per derivative, its share of the variance and gradient.
+
+    Parameters
+    ----------
+    result : FlutterUncertainty
+        The propagation.
+
+    Returns
+    -------
+    DataFrame
+        derivative, variance_share, max_abs_gradient (m/s per unit of the derivative), sorted.
+    """
+    rows = [(n, result.variance_share[n], float(np.max(np.abs(g))) if g.size else 0.0)
+            for n, g in result.gradient.items()]
+    frame = pd.DataFrame(rows, columns=["derivative", "variance_share", "max_abs_gradient_m_s"])
+    return frame.sort_values("variance_share", ascending=False, ignore_index=True)
+
+
+def uncertainty_document(result: FlutterUncertainty) -> dict:
+    """The ``uncertainty`` entry of flutter.json.
+
+    Parameters
+    ----------
+    result : FlutterUncertainty
+        The propagation.
+
+    Returns
+    -------
+    dict
+        Nominal, Monte Carlo mean/std/interval, linearised std, the dominating derivatives.
+    """
+    top = sorted(result.variance_share, key=result.variance_share.get, reverse=True)
+    return {"nominal_m_s": result.nominal_m_s, "monte_carlo_mean_m_s": result.mc_mean_m_s,
+            "monte_carlo_std_m_s": result.mc_std_m_s, "interval_m_s": list(result.mc_interval_m_s),
+            "interval_level": result.level, "samples": int(result.samples_m_s.size),
+            "samples_without_flutter": result.no_flutter, "linearised_std_m_s": result.linear_std_m_s,
+            "dominant_derivatives": [n for n in top if result.variance_share[n] >= 0.05]}
+
+
+@dataclass(frozen=True)
+class WindFieldRun:
+    """A simulated wind field at the deck nodes of a bridge model."""
+
+    result: WindField
+    model: BridgeModel
+    provenance: Provenance
+
+
+def run_wind_field(folder, *, wind_speed: float, duration_s: float = 600.0, sample_rate_hz: float = 20.0,
+                   seed: int = 0) -> WindFieldRun:
+    """u and w at the deck nodes of the bridge model in ``folder`` (its ``[wind]`` table).
+
+    Parameters
+    ----------
+    folder : path-like
+        Bridge model folder.
+    wind_speed : float
+        U. [m/s]
+    duration_s : float
+        Record length. [s]
+    sample_rate_hz : float
+        Sample rate. [Hz]
+    seed : int
+        Random seed.
+
+    Returns
+    -------
+    WindFieldRun
+        The field with the model and provenance.
+    """
+    model = read_bridge_model(folder, need_derivatives=False)
+    if model.turbulence is None:
+        raise InputError("simulating wind needs a [wind] table", file=str(model.folder) + "/bridge.toml")
+    field_ = simulate_wind_field(model.deck.x_m, model.turbulence, wind_speed=wind_speed, duration_s=duration_s,
+                                 sample_rate_hz=sample_rate_hz, seed=seed)
+    provenance = Provenance(
+        method="spectral representation with Davenport coherence, FFT (tunnelid.aero.wind_field)",
+        options={"wind_speed_m_s": wind_speed, "duration_s": duration_s, "sample_rate_hz": sample_rate_hz,
+                 "seed": seed, "turbulence": vars(model.turbulence)},
+        inputs=describe_inputs(model.files[:3]))
+    return WindFieldRun(result=field_, model=model, provenance=provenance)
+
+
+def wind_field_frame(run: WindFieldRun) -> pd.DataFrame:
+    """The wind field as a wide table: time_s, u_<node>..., w_<node>... (fluctuations, m/s).
+
+    Parameters
+    ----------
+    run : WindFieldRun
+        The simulation.
+
+    Returns
+    -------
+    DataFrame
+        One row per time step.
+    """
+    f = run.result
+    columns = {"time_s": f.time_s}
+    for k, node in enumerate(run.model.node_ids):
+        columns[f"u_{node}"] = f.u[k]
+    for k, node in enumerate(run.model.node_ids):
+        columns[f"w_{node}"] = f.w[k]
+    return pd.DataFrame(columns)
