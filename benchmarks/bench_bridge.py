@@ -95,6 +95,29 @@ def bench_buffeting():
           f"per-frequency loop (scaled) {t_loop:.1f} s -> {t_loop / t_batch:.1f}x")
 
 
+def bench_wind_field():
+    from tunnelid.aero.wind_field import simulate_wind_field
+
+    turbulence = Turbulence(intensity_u=0.1, intensity_w=0.05, length_scale_u_m=200.0, length_scale_w_m=20.0)
+    x = np.linspace(0.0, SPAN, 100)
+    t0 = time.perf_counter()
+    simulate_wind_field(x, turbulence, wind_speed=30.0, duration_s=600.0, sample_rate_hz=20.0, seed=1)
+    t_fft = time.perf_counter() - t0
+    # baseline: a direct sum of cosines (no FFT, no coherence), 10 nodes x 60 s, scaled to the full size
+    f = np.arange(1, 601) / 60.0
+    amplitude = np.sqrt(2 * turbulence.spectra(f, 30.0)[0] / 60.0)
+    t = np.arange(1200) / 20.0
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        phase = rng.uniform(0, 2 * np.pi, f.size)
+        (amplitude[None, :] * np.cos(2 * np.pi * f[None, :] * t[:, None] + phase)).sum(axis=1)
+    t_direct = (time.perf_counter() - t0) * 10 * 10 * 10 * 2     # nodes, samples, frequencies, u and w
+    print(f"wind field, 100 nodes, 600 s at 20 Hz (u and w): {t_fft:.2f} s (target < 5 s); "
+          f"direct cosine sum (scaled) {t_direct:.1f} s -> {t_direct / t_fft:.0f}x")
+
+
 if __name__ == "__main__":
-    bench_flutter()
+    bench_wind_field()
     bench_buffeting()
+    bench_flutter()

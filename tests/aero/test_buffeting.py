@@ -92,3 +92,18 @@ def test_coherence_and_options():
         AdmittanceModel("liepmann", PLATE)
     sears = AdmittanceModel("sears", PLATE).values(np.array([1e-6]), wind_speed=30.0, chord_m=31.0)
     np.testing.assert_allclose(sears[0], PLATE.admittance(), rtol=1e-4)     # quasi-steady limit
+
+
+def test_markov_recursion_equals_the_dense_coherence_product():
+    """P R P^H by the two recursions against the dense k x k Davenport matrix, uneven nodes."""
+    from tunnelid.aero.buffeting import _coherence_product
+
+    rng = np.random.default_rng(2)
+    x = np.sort(rng.uniform(0.0, 500.0, 12))
+    f = np.array([0.01, 0.1, 0.5])
+    P = rng.standard_normal((12, 3, 3)) + 1j * rng.standard_normal((12, 3, 3))     # (k, n, nf)
+    got = _coherence_product(P, f, x, 8.0, 25.0)
+    for i, fi in enumerate(f):
+        R = np.exp(-8.0 * fi * np.abs(x[:, None] - x[None, :]) / 25.0)
+        Pf = P[:, :, i].T                                                           # (n, k)
+        np.testing.assert_allclose(got[i], Pf @ R @ Pf.conj().T, rtol=1e-12, atol=1e-12)

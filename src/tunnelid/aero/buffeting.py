@@ -208,18 +208,32 @@ class BuffetingResult:
     options: dict = field(default_factory=dict)
 
 
-def _coherence_product(P, f, dx, decay, U):
-    """P R P^H for P (nf, n, k) complex and R = exp(-decay f dx / U) (nf, k, k), as real BLAS."""
-    R = np.exp(-decay * (f[:, None, None] / U) * dx)
-    stacked = np.concatenate([P.real, P.imag], axis=1)              # (nf, 2n, k)
-    PR = stacked @ R                                                 # (nf, 2n, k)
-    n = P.shape[1]
-    PRr, PRi = PR[:, :n], PR[:, n:]
-    Pt = np.swapaxes(P, 1, 2)
-    # (PRr + i PRi)(P^H) with P^H = Pr^T - i Pi^T
-    real = PRr @ Pt.real + PRi @ Pt.imag
-    imag = PRi @ Pt.real - PRr @ Pt.imag
-    return real + 1j * imag
+def _apply_coherence(P, f, x, decay, U):
+    """R P for P (k, m, nf) (nodes first) and Davenport's R_kj = exp(-decay f |x_k - x_j| / U).
+
+    x increasing. R is the covariance of a Markov chain along x, so R P is two first-order
+    recursions over the nodes (forward and backward sums, minus the diagonal counted twice):
+    O(k m nf), exact, no k x k matrix (the Kac-Murdock-Szegő structure, docs/bridge.md).
+    """
+    k = x.size
+    if k == 1:
+        return P.copy()
+    rho = np.exp(-decay * np.diff(x)[:, None, None] * (f[None, None, :] / U))       # (k-1, 1, nf)
+    forward = np.empty_like(P)
+    backward = np.empty_like(P)
+    forward[0] = P[0]
+    for i in range(1, k):
+        forward[i] = P[i] + rho[i - 1] * forward[i - 1]
+    backward[k - 1] = P[k - 1]
+    for i in range(k - 2, -1, -1):
+        backward[i] = P[i] + rho[i] * backward[i + 1]
+    return forward + backward - P
+
+
+def _coherence_product(P, f, x, decay, U):
+    """(P R P^H)(f) (nf, n, n) for P (k, n, nf) complex, nodes first (module docstring)."""
+    RP = _apply_coherence(P, f, x, decay, U)
+    return np.transpose(RP, (2, 1, 0)) @ np.conj(np.transpose(P, (2, 0, 1)))
 
 
 def buffeting_response(deck: ModalDeck, source: DerivativeSource, admittance: AdmittanceModel,
@@ -253,8 +267,10 @@ def buffeting_response(deck: ModalDeck, source: DerivativeSource, admittance: Ad
     if np.any(~(speeds > 0)):
         raise OptionError("wind speeds must be positive")
     source.check_covers(deck.dofs)
-    wphi = deck.shapes * deck.weights_m[None, :, None]                 # (n, k, 3)
-    dx = np.abs(deck.x_m[:, None] - deck.x_m[None, :])
+    order = np.argsort(deck.x_m, kind="stable")                       # the recursion runs along x
+    x_sorted = deck.x_m[order]
+    wphi = np.ascontiguousarray(np.transpose((deck.shapes * deck.weights_m[None, :, None])[:, order],
+                                             (1, 0, 2)))                  # (k, n, 3)
     phi = np.transpose(deck.shapes, (2, 1, 0))                          # (3, k, n)
     s, k, n, nf = speeds.size, deck.x_m.size, deck.n_modes, f.size
     psd = np.zeros((s, k, 3, nf))
@@ -267,14 +283,14 @@ def buffeting_response(deck: ModalDeck, source: DerivativeSource, admittance: Ad
         spectra = turbulence.spectra(f, U)
         SQ = np.zeros((nf, n, n), dtype=complex)
         for c in range(2):
-            P = np.einsum("fd,jkd->fjk", a[:, :, c], wphi)              # (nf, n, k)
-            SQ += (spectra[c] / U**2)[:, None, None] * _coherence_product(P, f, dx, decays[c], U)
+            P = wphi @ a[:, :, c].T                                      # (k, n, nf)
+            SQ += (spectra[c] / U**2)[:, None, None] * _coherence_product(P, f, x_sorted, decays[c], U)
         H = modal_transfer(deck, source, wind_speed=U, frequency=f)
         Seta = H @ SQ @ np.conj(np.swapaxes(H, 1, 2))
         modal[i] = np.real(np.diagonal(Seta, axis1=1, axis2=2)).T
         for d in range(3):
-            X = Seta @ phi[d].T                                          # (nf, n, k)
-            psd[i, :, d] = np.real(np.einsum("kj,fjk->kf", phi[d], X))
+            Y = phi[d] @ Seta                                            # (nf, k, n)
+            psd[i, :, d] = np.real(np.sum(Y * phi[d][None], axis=-1)).T
     psd = np.maximum(psd, 0.0)
     rms = np.sqrt(trapezoid(psd, f, axis=-1))
     return BuffetingResult(wind_speed=speeds, frequency_hz=f, x_m=deck.x_m.copy(), dofs=DOFS, psd=psd,
