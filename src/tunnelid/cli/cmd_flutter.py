@@ -31,7 +31,15 @@ def register(parser) -> None:
     parser.add_argument("derivatives", type=Path, nargs="?",
                         help="tidy flutter-derivative table (Scanlan; reduced_velocity, derivative, value); "
                              "not with --model theodorsen or quasi-steady")
-    parser.add_argument("--structure", type=Path, required=True, help="STRUCTURE.toml of the section")
+    parser.add_argument("--structure", type=Path, default=None,
+                        help="STRUCTURE.toml of the section (required unless --bridge)")
+    parser.add_argument("--bridge", type=Path, default=None,
+                        help="a bridge model folder: multimode flutter over its still-air modes "
+                             "(its own derivative table; not with DERIVATIVES or --structure)")
+    parser.add_argument("--uncertainty", type=int, default=None, metavar="N",
+                        help="with --bridge: propagate the table's std_error to the flutter speed "
+                             "(N Monte Carlo samples and a linearised check; flutter_uncertainty.csv)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of --uncertainty (default 0)")
     parser.add_argument("--model", choices=("table", "theodorsen", "quasi-steady"), default=None,
                         help="derivative source (default: table if DERIVATIVES is given, else an error)")
     parser.add_argument("--speeds", default=_speeds_text(option_default(O, "wind_speeds")),
@@ -87,6 +95,14 @@ def figure_makers(outcome) -> dict:
 def handle(args) -> int:
     from tunnelid.pipelines import stability
 
+    if args.bridge is not None:
+        from tunnelid.cli._flutter_bridge import handle_bridge
+
+        return handle_bridge(args, _speeds(args.speeds))
+    if args.structure is None:
+        raise OptionError("give --structure STRUCTURE.toml (or --bridge BRIDGE)")
+    if args.uncertainty is not None:
+        raise OptionError("--uncertainty works with --bridge (a section: a bridge folder of one node)")
     check_target(args, inputs=[p for p in (args.derivatives, args.structure, args.static) if p is not None])
     model = args.model or ("table" if args.derivatives is not None else None)
     if model is None:
