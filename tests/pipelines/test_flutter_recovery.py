@@ -102,7 +102,9 @@ def test_result_carries_provenance_and_quality(small_forced_campaign):
     assert meta["options"]["harmonics"] == 3
     paths = {entry["path"] for entry in meta["inputs"]}
     assert {"campaign.toml", "runs.csv", "data/F_heave_01.csv", "data/T_heave_01.csv"} <= paths
-    assert all(len(entry["sha256"]) == 64 for entry in meta["inputs"])
+    assert meta["digest"] == "blake3"
+    assert all(entry["digest"].startswith("blake3:") and len(entry["digest"]) == 7 + 64
+               for entry in meta["inputs"])
     quality = result.quality_frame()
     assert {"settled_fraction", "motion_harmonic_2", "snr_lift", "harmonic_3_moment"} <= set(quality["check"])
     assert list(result.to_frame().columns[:11]) == list(flutter.TABLE_COLUMNS)

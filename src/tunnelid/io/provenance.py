@@ -1,17 +1,26 @@
-"""SHA-256 digests of input files (the only part of provenance that reads files)."""
+"""Digests of input files (the only part of provenance that reads files).
+
+New results are stamped with BLAKE3 (O'Connor, Aumasson, Neves & Wilcox-O'Hearn 2020, "BLAKE3: one
+function, fast everywhere"), a cryptographic hash about ten times faster than SHA-256 on one core
+and parallel over a file's chunks; each digest is written as ``"<algorithm>:<hex>"`` so that a
+reader knows how to recompute it. Old ``metadata.json`` files carry a bare SHA-256 hex under the
+key ``sha256``; :func:`verify_digest` checks both.
+"""
 
 from __future__ import annotations
 
 import hashlib
 from pathlib import Path
 
-from tunnelid.records.provenance import InputFile
+from tunnelid.records.provenance import DIGEST_ALGORITHM, InputFile
 
-__all__ = ["file_sha256", "describe_inputs", "describe_inputs_in_background"]
+__all__ = ["file_sha256", "file_digest", "verify_digest", "describe_inputs", "describe_inputs_in_background"]
+
+_CHUNK = 8 << 20  # 8 MiB: large enough that blake3's threads have work, small enough to stay in cache
 
 
 def file_sha256(path) -> str:
-    """SHA-256 hex digest of a file, read in 1 MiB chunks.
+    """SHA-256 hex digest of a file, read in 1 MiB chunks (the digest of results before BLAKE3).
 
     Parameters
     ----------
@@ -30,6 +39,78 @@ def file_sha256(path) -> str:
     return digest.hexdigest()
 
 
+def _blake3_hex(path) -> str:
+    from blake3 import blake3
+
+    digest = blake3(max_threads=blake3.AUTO)
+    buffer = bytearray(_CHUNK)
+    view = memoryview(buffer)
+    with open(path, "rb", buffering=0) as handle:
+        while True:
+            n = handle.readinto(buffer)
+            if not n:
+                break
+            digest.update(view[:n])  # releases the GIL; AUTO splits a chunk across cores
+    return digest.hexdigest()
+
+
+def file_digest(path, algorithm: str = DIGEST_ALGORITHM) -> str:
+    """The digest of a file as ``"<algorithm>:<hex>"``.
+
+    Parameters
+    ----------
+    path : str or Path
+        File to hash.
+    algorithm : {"blake3", "sha256"}, optional
+        Hash function (default BLAKE3, 256-bit output).
+
+    Returns
+    -------
+    str
+        E.g. ``"blake3:af13..."`` (64 hex characters after the colon).
+
+    Raises
+    ------
+    ValueError
+        For an unknown algorithm.
+    """
+    if algorithm == "blake3":
+        return "blake3:" + _blake3_hex(path)
+    if algorithm == "sha256":
+        return "sha256:" + file_sha256(path)
+    raise ValueError(f"unknown digest algorithm {algorithm!r}; expected blake3 or sha256")
+
+
+def verify_digest(path, entry: dict) -> bool:
+    """Whether the file at ``path`` still has the digest recorded in a ``metadata.json`` input entry.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file now.
+    entry : dict
+        One element of ``metadata.json``'s ``inputs``: ``{"digest": "blake3:..."}`` (this version)
+        or ``{"sha256": "<hex>"}`` (results written before BLAKE3).
+
+    Returns
+    -------
+    bool
+        False also when the file is missing or the entry has no digest this version can check.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return False
+    recorded = entry.get("digest")
+    if recorded is None and entry.get("sha256"):
+        recorded = "sha256:" + entry["sha256"]
+    if not recorded or ":" not in recorded:
+        return False
+    algorithm = recorded.split(":", 1)[0]
+    if algorithm not in ("blake3", "sha256"):
+        return False
+    return file_digest(path, algorithm) == recorded
+
+
 def describe_inputs(paths, *, root=None, role: str = "input") -> tuple[InputFile, ...]:
     """:class:`InputFile` entries for ``paths``, named relative to ``root`` when given.
 
@@ -45,20 +126,20 @@ def describe_inputs(paths, *, root=None, role: str = "input") -> tuple[InputFile
     Returns
     -------
     tuple of InputFile
-        Name, SHA-256 and role of each file, in the order of ``paths``.
+        Name, BLAKE3 digest and role of each file, in the order of ``paths``.
     """
     entries = []
     for path in paths:
         path = Path(path)
         name = str(path.relative_to(root)) if root is not None else str(path)
-        entries.append(InputFile(path=name, sha256=file_sha256(path), role=role))
+        entries.append(InputFile(path=name, digest=file_digest(path), role=role))
     return tuple(entries)
 
 
 def describe_inputs_in_background(paths, *, root=None, role: str = "input"):
     """Start hashing ``paths`` in a worker thread; ``.result()`` gives :func:`describe_inputs`'s tuple.
 
-    hashlib releases the GIL on large buffers, so on a multi-core machine hashing a campaign's raw
+    blake3 releases the GIL while it hashes, so on a multi-core machine hashing a campaign's raw
     files overlaps with reducing them instead of adding to it.
 
     Parameters
@@ -69,10 +150,15 @@ def describe_inputs_in_background(paths, *, root=None, role: str = "input"):
         Folder the names are made relative to.
     role : str, optional
         Role recorded for every entry.
+
+    Returns
+    -------
+    concurrent.futures.Future
+        Its ``.result()`` is the tuple of :class:`InputFile` (or raises what hashing raised).
     """
     from concurrent.futures import ThreadPoolExecutor
 
-    executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="tunnelid-sha256")
+    executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="tunnelid-digest")
     future = executor.submit(describe_inputs, list(paths), root=root, role=role)
     executor.shutdown(wait=False)
     return future

@@ -12,7 +12,10 @@ import scipy
 
 import tunnelid
 
-__all__ = ["Provenance", "InputFile", "CONVENTIONS"]
+__all__ = ["Provenance", "InputFile", "CONVENTIONS", "DIGEST_ALGORITHM"]
+
+#: The hash function of the input digests written now (``metadata.json``: ``"digest"``).
+DIGEST_ALGORITHM = "blake3"
 
 #: The conventions every result is expressed in (docs/conventions.md).
 CONVENTIONS = {
@@ -27,11 +30,16 @@ CONVENTIONS = {
 
 @dataclass(frozen=True)
 class InputFile:
-    """One input file and its SHA-256 digest."""
+    """One input file and its digest, ``"<algorithm>:<hex>"`` (e.g. ``"blake3:af13..."``)."""
 
     path: str
-    sha256: str
+    digest: str
     role: str = "input"
+
+    @property
+    def algorithm(self) -> str:
+        """The hash function's name, the part of :attr:`digest` before the colon."""
+        return self.digest.split(":", 1)[0]
 
 
 @dataclass(frozen=True)
@@ -57,8 +65,11 @@ class Provenance:
             "method": self.method,
             "options": dict(self.options),
             "conventions": dict(CONVENTIONS),
+            # the algorithm by name; each input's digest is "<algorithm>:<hex>" (results written
+            # before 0.2 carry a bare SHA-256 under "sha256" instead; io.provenance reads both)
+            "digest": DIGEST_ALGORITHM,
             "inputs": [
-                {"path": f.path, "sha256": f.sha256, "role": f.role} for f in self.inputs
+                {"path": f.path, "digest": f.digest, "role": f.role} for f in self.inputs
             ],
             "environment": {
                 "python": platform.python_version(),
