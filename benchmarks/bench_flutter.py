@@ -4,7 +4,8 @@
 
 1. A campaign of 100 runs (50 forced + 50 tare) x 12 channels x 1e5 samples in Parquet: the time to
    read the files alone (the baseline, measured in the same run: pyarrow reading every channel
-   the pipeline needs) and the time of the whole fit (reading included). Target: fit <= 1.3 x read.
+   the pipeline needs) and the time of the whole fit (reading included). Target: fit <= 1.3 x read. Also SHA-256 vs
+   BLAKE3 of the same files (the provenance digest).
 2. One 1e7-sample record (motion and three loads) reduced to phasors. Target: < 1 s.
 """
 
@@ -21,7 +22,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from tunnelid.io.campaign import read_campaign
-from tunnelid.io.provenance import describe_inputs
+from tunnelid.io.provenance import file_digest
 from tunnelid.pipelines import flutter
 from tunnelid.signal.harmonic_run import reduce_harmonic_record
 from tunnelid.synth.forced import ForcedCampaignSpec, write_forced_campaign
@@ -60,10 +61,11 @@ def time_read(folder: Path) -> float:
     return time.perf_counter() - start
 
 
-def time_hash(folder: Path) -> float:
+def time_hash(folder: Path, algorithm: str) -> float:
     campaign = read_campaign(folder)
     start = time.perf_counter()
-    describe_inputs([folder / info.file for info in campaign.runs])
+    for info in campaign.runs:
+        file_digest(folder / info.file, algorithm)
     return time.perf_counter() - start
 
 
@@ -91,11 +93,13 @@ def main() -> None:
     folder = make_campaign(args.runs, args.samples)
     time_read(folder)  # warm the file cache so that both timings see the same disk state
     read = min(time_read(folder) for _ in range(3))
-    digest = min(time_hash(folder) for _ in range(3))
+    sha = min(time_hash(folder, "sha256") for _ in range(2))
+    digest = min(time_hash(folder, "blake3") for _ in range(3))
     fit = min(time_fit(folder) for _ in range(3))
     print(f"campaign: {args.runs} runs x 12 channels x {args.samples} samples (Parquet)")
     print(f"  read alone (baseline):            {read:8.3f} s")
-    print(f"  SHA-256 of the raw files alone:   {digest:8.3f} s   (provenance; overlapped with the fit in a thread)")
+    print(f"  SHA-256 of the raw files alone:   {sha:8.3f} s   (the digest before 0.2, for comparison)")
+    print(f"  BLAKE3 of the raw files alone:    {digest:8.3f} s   (provenance; in the fit taken while the bytes are read)")
     print(f"  whole fit (read, hash, reduce):   {fit:8.3f} s   ratio fit/read = {fit / read:5.2f}  (target <= 1.30)")
     long = min(time_long_record() for _ in range(3))
     print(f"one 1e7-sample record (motion + 3 loads): {long:6.3f} s  (target < 1 s, ratio {long:5.2f})")

@@ -42,3 +42,24 @@ def test_verify_reads_new_and_old_metadata_and_sees_a_change(tmp_path):
     assert not verify_digest(path, old)
     assert not verify_digest(tmp_path / "missing.csv", old)
     assert not verify_digest(path, {"digest": "md5:00"})
+
+
+def test_a_parquet_file_read_for_a_reduction_is_described_by_the_digest_of_the_bytes_read(tmp_path):
+    import os
+
+    import numpy as np
+    import pandas as pd
+
+    from tunnelid.io.campaign import read_raw_columns
+
+    path = tmp_path / "run.parquet"
+    pd.DataFrame({"time": np.arange(5.0), "lift": np.ones(5)}).to_parquet(path)
+    values = read_raw_columns(path, ["lift"])
+    np.testing.assert_array_equal(values["lift"], np.ones(5))
+    (entry,) = describe_inputs([path])
+    assert entry.digest == file_digest(path)
+    # a file rewritten after it was read is hashed again, not described by the old bytes
+    pd.DataFrame({"time": np.arange(5.0), "lift": np.zeros(5)}).to_parquet(path)
+    os.utime(path, ns=(1, 1))
+    (again,) = describe_inputs([path])
+    assert again.digest == file_digest(path) != entry.digest

@@ -15,7 +15,9 @@ _NOTATIONS = ("polimi", "polimi_k2", "ntnu")
 
 
 def register(parser) -> None:
-    parser.add_argument("campaign", type=Path, help="campaign folder (campaign.toml, runs.csv, data/)")
+    parser.add_argument("campaign", type=Path, nargs="+",
+                        help="campaign folder (campaign.toml, runs.csv, data/); several: one OUT/<name>/ each "
+                             "and OUT/batch.csv (docs/batch.md)")
     parser.add_argument("-o", "--output", type=Path, required=True, help="output folder")
     parser.add_argument("--harmonics", type=int, default=3, help="harmonics fitted per channel (default 3)")
     parser.add_argument("--settle-tolerance", type=float, default=0.03,
@@ -42,6 +44,12 @@ def _notations(text: str) -> tuple:
 
 
 def handle(args) -> int:
+    if isinstance(args.campaign, list):  # several campaigns: one job each (tunnelid.batch)
+        if len(args.campaign) > 1:
+            from tunnelid.cli.cmd_batch import run_shorthand
+
+            return run_shorthand(args, "campaign")
+        args.campaign = args.campaign[0]
     from tunnelid.pipelines import flutter
     from tunnelid.tables import staged_output
 

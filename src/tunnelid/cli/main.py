@@ -55,6 +55,7 @@ def main(argv=None) -> int:
     """Run the command line; return the exit status (0 ok, 2 bad input, 130 interrupted)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.tunnelid_argv = list(sys.argv[1:] if argv is None else argv)  # for the several-inputs shorthand
     try:
         return int(args.handler(args) or 0)
     except TunnelidError as error:

@@ -315,8 +315,14 @@ def read_raw_columns(path: Path, columns) -> dict[str, np.ndarray]:
     if suffix in (".parquet", ".pq"):
         import pyarrow.parquet as pq
 
+        import pyarrow as pa
+
+        from tunnelid.io.provenance import read_bytes_with_digest
+
         try:
-            parquet = pq.ParquetFile(path)
+            # one read of the bytes for both the reduction and the provenance digest
+            data = read_bytes_with_digest(path)
+            parquet = pq.ParquetFile(path if data is None else pa.BufferReader(data))
             schema_names = parquet.schema_arrow.names
         except Exception as error:  # pyarrow raises several types for a corrupt footer
             raise DataError(f"cannot be read as Parquet (truncated or corrupt): {error}", file=str(path)) from None

@@ -10,13 +10,33 @@ key ``sha256``; :func:`verify_digest` checks both.
 from __future__ import annotations
 
 import hashlib
+import os
+import threading
+from collections import OrderedDict
 from pathlib import Path
 
 from tunnelid.records.provenance import DIGEST_ALGORITHM, InputFile
 
-__all__ = ["file_sha256", "file_digest", "verify_digest", "describe_inputs", "describe_inputs_in_background"]
+__all__ = ["file_sha256", "file_digest", "verify_digest", "describe_inputs", "describe_inputs_in_background",
+           "read_bytes_with_digest"]
 
 _CHUNK = 8 << 20  # 8 MiB: large enough that blake3's threads have work, small enough to stay in cache
+
+#: Files up to this size are read whole by :func:`read_bytes_with_digest` (one read for the
+#: reduction and the digest); larger ones are streamed by their readers and hashed apart.
+WHOLE_READ_LIMIT = 256 << 20
+
+# Digests of the bytes this process read (hash while reading): path -> (stat key, digest). Not a
+# cache across processes or runs: an entry is used only while the file's size, mtime and inode are
+# those seen when the bytes were read, so it is the digest of exactly the bytes that were reduced.
+_READ_DIGESTS: OrderedDict = OrderedDict()
+_READ_LOCK = threading.Lock()
+_READ_KEEP = 4096
+
+
+def _stat_key(path: Path):
+    st = os.stat(path)
+    return (st.st_size, st.st_mtime_ns, st.st_ino, st.st_dev)
 
 
 def file_sha256(path) -> str:
@@ -52,6 +72,48 @@ def _blake3_hex(path) -> str:
                 break
             digest.update(view[:n])  # releases the GIL; AUTO splits a chunk across cores
     return digest.hexdigest()
+
+
+def read_bytes_with_digest(path) -> bytes | None:
+    """Read a whole file and remember its BLAKE3 digest for :func:`describe_inputs` (one read, not two).
+
+    Parameters
+    ----------
+    path : str or Path
+        A raw file.
+
+    Returns
+    -------
+    bytes or None
+        The file's content; None for a file larger than ``WHOLE_READ_LIMIT`` (the caller streams it
+        and its digest is computed from the file when it is described).
+    """
+    from blake3 import blake3
+
+    path = Path(path)
+    key = _stat_key(path)
+    if key[0] > WHOLE_READ_LIMIT:
+        return None
+    with open(path, "rb", buffering=0) as handle:
+        data = handle.read()
+    if len(data) != key[0] or _stat_key(path) != key:
+        return data  # the file changed while it was read: hash it again when described
+    digest = "blake3:" + blake3(data, max_threads=blake3.AUTO).hexdigest()  # releases the GIL
+    with _READ_LOCK:
+        _READ_DIGESTS[str(path.resolve())] = (key, digest)
+        _READ_DIGESTS.move_to_end(str(path.resolve()))
+        while len(_READ_DIGESTS) > _READ_KEEP:
+            _READ_DIGESTS.popitem(last=False)
+    return data
+
+
+def _digest_of_read_bytes(path: Path) -> str | None:
+    with _READ_LOCK:
+        entry = _READ_DIGESTS.get(str(path.resolve()))
+    if entry is None:
+        return None
+    key, digest = entry
+    return digest if _stat_key(path) == key else None
 
 
 def file_digest(path, algorithm: str = DIGEST_ALGORITHM) -> str:
@@ -126,13 +188,16 @@ def describe_inputs(paths, *, root=None, role: str = "input") -> tuple[InputFile
     Returns
     -------
     tuple of InputFile
-        Name, BLAKE3 digest and role of each file, in the order of ``paths``.
+        Name, BLAKE3 digest and role of each file, in the order of ``paths``. A file this process
+        read with :func:`read_bytes_with_digest` and that has not changed since (size, mtime,
+        inode) is not read again: its digest is that of the bytes that were read.
     """
     entries = []
     for path in paths:
         path = Path(path)
         name = str(path.relative_to(root)) if root is not None else str(path)
-        entries.append(InputFile(path=name, digest=file_digest(path), role=role))
+        digest = _digest_of_read_bytes(path) or file_digest(path)
+        entries.append(InputFile(path=name, digest=digest, role=role))
     return tuple(entries)
 
 

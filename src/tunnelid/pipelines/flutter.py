@@ -19,7 +19,7 @@ import pandas as pd
 from tunnelid.aero.flutter_derivatives import fit_flutter_derivatives_harmonic
 from tunnelid.errors import CampaignError, DataError, OptionError
 from tunnelid.io.campaign import load_run, read_campaign
-from tunnelid.io.provenance import describe_inputs_in_background
+from tunnelid.io.provenance import describe_inputs
 from tunnelid.records.campaign import Campaign, RunInfo
 from tunnelid.records.provenance import Provenance
 from tunnelid.records.quality import QualityFinding, QualityReport
@@ -286,7 +286,6 @@ def run(campaign, options: FlutterOptions = FlutterOptions(), *, progress=None) 
     for info in forced:
         files = [info.file] + ([campaign.run(info.tare_run).file] if info.tare_run in known else [])
         paths.extend(campaign.root / name for name in files if campaign.root / name not in paths)
-    hashes = describe_inputs_in_background(paths, root=campaign.root)
     results, findings = [], []
     # two workers: reading Parquet and the numpy reductions release the GIL, so a second core
     # overlaps one run's reading with another's reduction; results come back in run-log order and
@@ -302,7 +301,8 @@ def run(campaign, options: FlutterOptions = FlutterOptions(), *, progress=None) 
         method="fit_flutter_derivatives_harmonic: least-squares phasors on settled whole cycles, "
                "batch-means standard errors, tare transfer subtracted (scaled by (f/f_tare)^2)",
         options={k: getattr(options, k) for k in options.__dataclass_fields__},
-        inputs=hashes.result(),
+        # after the reduction: the raw files' digests were taken while their bytes were read
+        inputs=describe_inputs(paths, root=campaign.root),
         extra={"campaign": {"title": campaign.title, "path": str(campaign.root)},
                "air_density_kg_m3": campaign.air_density_kg_m3},
     )
