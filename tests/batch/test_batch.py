@@ -43,21 +43,29 @@ def _files(folder: Path) -> dict:
     return out
 
 
-def test_mixed_batch_on_two_workers_equals_the_serial_commands_and_keeps_a_failure_to_its_job(inputs):
+@pytest.mark.slow  # a local cluster of two processes: ~15 s on a quiet 2-core machine
+def test_mixed_batch_on_two_workers_equals_the_serial_commands_and_keeps_a_failure_to_its_job(
+        inputs, fast_semi_platform, sea_state_table):
     tmp, jobs_csv, structure = inputs
+    jobs_csv.write_text(jobs_csv.read_text()
+                        + f"seas,simulate floater,{fast_semi_platform},--sea-states {sea_state_table} -q\n")
     jobs = read_jobs(jobs_csv)
-    for job in jobs[:2]:
+    good = [jobs[0], jobs[1], jobs[3]]
+    for job in good:
         assert main(job.argv(tmp / "serial" / job.name)) == 0
     with make_executor(workers=2) as executor:
         outcomes = run_batch(jobs, tmp / "batch", executor)
-    assert [(o.job, o.status) for o in outcomes] == [("plate", "ok"), ("stability", "ok"), ("wrong", "failed")]
+    assert [(o.job, o.status) for o in outcomes] == [("plate", "ok"), ("stability", "ok"), ("wrong", "failed"),
+                                                     ("seas", "ok")]
     assert "no static runs" in outcomes[2].message and "\n" not in outcomes[2].message
-    for job in jobs[:2]:
+    for job in good:
         assert _files(tmp / "batch" / job.name) == _files(tmp / "serial" / job.name)
     assert not (tmp / "batch" / "wrong").exists()
     table = pd.read_csv(tmp / "batch" / "batch.csv")
+    # the sea-state job: its statistics equal byte for byte; the table came through the batch intact
+    assert len(pd.read_csv(tmp / "batch" / "seas" / "statistics.csv")) == 14
     assert tuple(table.columns) == BATCH_COLUMNS
-    assert list(table["status"]) == ["ok", "ok", "failed"]
+    assert list(table["status"]) == ["ok", "ok", "failed", "ok"]
 
 
 class _InterruptedAfter(SerialExecutor):
@@ -99,7 +107,7 @@ def test_an_interrupted_batch_resumes_and_a_changed_input_or_lost_output_reruns(
     ("job,command\nx,fit flutter\n", "missing column 'input'"),
     ("job,command,input\na,fit flutter,p\na,fit static,p\n", "column 'job', line 3"),
     ("job,command,input\na,fit fluter,p\n", "line 2"),
-    ("job,command,input,options\na,fit flutter,p,--harmonic 2\n", "unrecognized arguments"),
+    ("job,command,input,options\na,fit flutter,p,--harmonix 2\n", "unrecognized arguments"),
     ("job,command,input,options\na,fit flutter,p,-o elsewhere\n", "must not set -o"),
     ("job,command,input\n../a,fit flutter,p\n", "not a folder name"),
 ])

@@ -20,6 +20,9 @@ def register(parser) -> None:
                         help="R² target of the radiation state-space fit (default 0.99)")
     parser.add_argument("--format", choices=("csv", "parquet"), default="csv", help="table format (default csv)")
     parser.add_argument("-q", "--quiet", action="store_true", help="no summary")
+    from tunnelid.cli.design_table import register_sea_states
+
+    register_sea_states(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -30,6 +33,10 @@ def handle(args) -> int:
     if not (0.0 < args.radiation_target < 1.0):
         raise OptionError(f"--radiation-target must be between 0 and 1, got {args.radiation_target}")
     options = floater.FloaterOptions(method=args.method, radiation_target=args.radiation_target)
+    if args.sea_states is not None:  # a design table: statistics.csv (tunnelid.cli.design_table)
+        from tunnelid.cli.design_table import handle_sea_states
+
+        return handle_sea_states(args, options)
     result = floater.run(args.platform, options)
     ext = args.format
     with staged_output(args.output) as out:
