@@ -98,7 +98,7 @@ def main() -> None:
     fit = min(time_fit(folder) for _ in range(3))
     print(f"campaign: {args.runs} runs x 12 channels x {args.samples} samples (Parquet)")
     print(f"  read alone (baseline):            {read:8.3f} s")
-    print(f"  SHA-256 of the raw files alone:   {sha:8.3f} s   (the digest before 0.2, for comparison)")
+    print(f"  SHA-256 of the raw files alone:   {sha:8.3f} s   (the digest before BLAKE3, for comparison)")
     print(f"  BLAKE3 of the raw files alone:    {digest:8.3f} s   (provenance; in the fit taken while the bytes are read)")
     print(f"  whole fit (read, hash, reduce):   {fit:8.3f} s   ratio fit/read = {fit / read:5.2f}  (target <= 1.30)")
     long = min(time_long_record() for _ in range(3))

@@ -3,7 +3,7 @@ all-or-nothing folder, a failure kept to its job, finished jobs skipped on a rer
 
 Layout of a batch's output folder ``OUT``::
 
-    OUT/batch.csv          job, status, wall_s, message (rewritten after every finished job)
+    OUT/batch.csv          job, status, wall_s, message (rewritten as jobs finish, at most once a second)
     OUT/<job>/             the job's output, exactly as the command writes it (opaque here)
     OUT/.batch/<job>.json  the job's command line when its output was written
     OUT/.batch/staging/    jobs being written; promoted to OUT/<job>/ by a rename on success
@@ -200,7 +200,7 @@ def write_batch_table(out_root, outcomes) -> Path:
 
 
 def run_batch(jobs, out_root, executor, *, rerun: bool = False, progress=None) -> tuple[JobOutcome, ...]:
-    """Run every job; write ``OUT/batch.csv`` after each finished job.
+    """Run every job; write ``OUT/batch.csv`` as jobs finish (at most once a second) and at the end.
 
     Parameters
     ----------
@@ -226,10 +226,15 @@ def run_batch(jobs, out_root, executor, *, rerun: bool = False, progress=None) -
     finished = executor.map_unordered(_JobCall(out_root, rerun), list(jobs))
     if progress is not None:
         finished = progress(finished, total=len(jobs))
-    for index, result in finished:
-        outcomes[index] = result
+    last = time.monotonic()
+    try:
+        for index, result in finished:
+            outcomes[index] = result
+            if time.monotonic() - last > 1.0:  # the table so far, at most once a second (1000 short jobs)
+                write_batch_table(out_root, [o for o in outcomes if o is not None])
+                last = time.monotonic()
+    finally:  # also when interrupted: the jobs finished so far
         write_batch_table(out_root, [o for o in outcomes if o is not None])
-    write_batch_table(out_root, outcomes)
     return tuple(outcomes)
 
 

@@ -66,7 +66,7 @@ class Provenance:
             "options": dict(self.options),
             "conventions": dict(CONVENTIONS),
             # the algorithm by name; each input's digest is "<algorithm>:<hex>" (results written
-            # before 0.2 carry a bare SHA-256 under "sha256" instead; io.provenance reads both)
+            # before BLAKE3 carry a bare SHA-256 under "sha256" instead; io.provenance reads both)
             "digest": DIGEST_ALGORITHM,
             "inputs": [
                 {"path": f.path, "digest": f.digest, "role": f.role} for f in self.inputs
