@@ -8,7 +8,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from tunnelid.batch import BATCH_COLUMNS, make_executor, read_jobs, run_batch
+from tunnelid.batch import BATCH_COLUMNS, read_jobs, run_batch
 from tunnelid.batch.executors import SerialExecutor
 from tunnelid.cli.main import main
 from tunnelid.errors import InputError
@@ -51,21 +51,24 @@ def test_mixed_batch_on_two_workers_equals_the_serial_commands_and_keeps_a_failu
                         + f"seas,simulate floater,{fast_semi_platform},--sea-states {sea_state_table} -q\n")
     jobs = read_jobs(jobs_csv)
     good = [jobs[0], jobs[1], jobs[3]]
-    for job in good:
-        assert main(job.argv(tmp / "serial" / job.name)) == 0
-    with make_executor(workers=2) as executor:
-        outcomes = run_batch(jobs, tmp / "batch", executor)
-    assert [(o.job, o.status) for o in outcomes] == [("plate", "ok"), ("stability", "ok"), ("wrong", "failed"),
-                                                     ("seas", "ok")]
-    assert "no static runs" in outcomes[2].message and "\n" not in outcomes[2].message
+    for job in good:  # the serial commands (the sea states serially too: no second cluster)
+        assert main(job.argv(tmp / "serial" / job.name) + (["--workers", "0"] if job.name == "seas" else [])) == 0
+    # two worker processes of one thread, reached as a running scheduler (--scheduler ADDRESS)
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        status = main(["batch", str(jobs_csv), "-o", str(tmp / "batch"), "--scheduler", cluster.scheduler_address,
+                       "-q"])
+    assert status == 1                                                  # some failed
+    table = pd.read_csv(tmp / "batch" / "batch.csv", keep_default_na=False)
+    assert list(zip(table["job"], table["status"])) == [("plate", "ok"), ("stability", "ok"), ("wrong", "failed"),
+                                                         ("seas", "ok")]
+    assert "no static runs" in table["message"][2] and table["message"][0] == ""
     for job in good:
         assert _files(tmp / "batch" / job.name) == _files(tmp / "serial" / job.name)
     assert not (tmp / "batch" / "wrong").exists()
-    table = pd.read_csv(tmp / "batch" / "batch.csv")
-    # the sea-state job: its statistics equal byte for byte; the table came through the batch intact
     assert len(pd.read_csv(tmp / "batch" / "seas" / "statistics.csv")) == 14
     assert tuple(table.columns) == BATCH_COLUMNS
-    assert list(table["status"]) == ["ok", "ok", "failed", "ok"]
 
 
 class _InterruptedAfter(SerialExecutor):

@@ -104,13 +104,24 @@ class DaskExecutor:
         self.close()
 
 
+def _inside_dask_worker() -> bool:
+    try:
+        from distributed import get_worker
+
+        get_worker()
+    except (ImportError, ValueError):
+        return False
+    return True
+
+
 def make_executor(workers: int | None = None, scheduler: str | None = None, memory_limit="auto"):
     """The executor the options ask for.
 
     Parameters
     ----------
     workers : int, optional
-        0: serially in this process; N: a local Dask cluster of N processes (default: the CPUs).
+        0: serially in this process; N: a local Dask cluster of N processes (default: the CPUs, or
+        serially when this process is itself a Dask worker running a batch job).
     scheduler : str, optional
         A running Dask scheduler's address (overrides ``workers``).
     memory_limit : str or float
@@ -124,6 +135,8 @@ def make_executor(workers: int | None = None, scheduler: str | None = None, memo
     if scheduler is not None:
         return DaskExecutor(scheduler=scheduler)
     if workers is None:
+        if _inside_dask_worker():  # a job of a batch: its worker is the parallelism, no nested cluster
+            return SerialExecutor()
         workers = os.cpu_count() or 1
     if workers == 0:
         return SerialExecutor()

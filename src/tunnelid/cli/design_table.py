@@ -82,8 +82,7 @@ def handle_sea_states(args, options) -> int:
         from tqdm import tqdm
 
         progress = lambda items, total: tqdm(items, total=total, desc="sea states", unit="case", file=sys.stderr)  # noqa: E731
-    workers = 0 if args.workers is None and args.scheduler is None else args.workers
-    executor = make_executor(workers, args.scheduler, args.memory_limit)
+    executor = make_executor(args.workers, args.scheduler, args.memory_limit)
     try:
         result = run_sea_states(args.platform, args.sea_states, executor, options, statistics, progress=progress)
     finally:
