@@ -53,26 +53,26 @@ def time_read(folder: Path) -> float:
     for info in campaign.runs:
         needed = ["time", "wind_speed", info.dof, "lift", "drag", "moment"]
         columns[info.file] = [c for name in needed for c in campaign.channels[name].columns]
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for file, cols in columns.items():
         table = pq.read_table(folder / file, columns=cols)
         for name in cols:
             table.column(name).to_numpy()
-    return time.perf_counter() - start
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def time_hash(folder: Path, algorithm: str) -> float:
     campaign = read_campaign(folder)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for info in campaign.runs:
         file_digest(folder / info.file, algorithm)
-    return time.perf_counter() - start
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def time_fit(folder: Path) -> float:
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     flutter.run(folder)
-    return time.perf_counter() - start
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def time_long_record(samples: int = 10**7) -> float:
@@ -97,10 +97,12 @@ def main() -> None:
     digest = min(time_hash(folder, "blake3") for _ in range(3))
     fit = min(time_fit(folder) for _ in range(3))
     print(f"campaign: {args.runs} runs x 12 channels x {args.samples} samples (Parquet)")
-    print(f"  read alone (baseline):            {read:8.3f} s")
-    print(f"  SHA-256 of the raw files alone:   {sha:8.3f} s   (the digest before BLAKE3, for comparison)")
-    print(f"  BLAKE3 of the raw files alone:    {digest:8.3f} s   (provenance; in the fit taken while the bytes are read)")
-    print(f"  whole fit (read, hash, reduce):   {fit:8.3f} s   ratio fit/read = {fit / read:5.2f}  (target <= 1.30)")
+    print("  (wall s; CPU s of all threads in brackets: steadier on a shared machine)")
+    print(f"  read alone (baseline):            {read[0]:8.3f} s [{read[1]:7.3f}]")
+    print(f"  SHA-256 of the raw files alone:   {sha[0]:8.3f} s [{sha[1]:7.3f}]  (the digest before BLAKE3, for comparison)")
+    print(f"  BLAKE3 of the raw files alone:    {digest[0]:8.3f} s [{digest[1]:7.3f}]  (in the fit: taken while the bytes are read)")
+    print(f"  whole fit (read, hash, reduce):   {fit[0]:8.3f} s [{fit[1]:7.3f}]  ratio fit/read = {fit[0] / read[0]:5.2f} "
+          f"(target <= 1.30); CPU ratio {fit[1] / read[1]:5.2f}")
     long = min(time_long_record() for _ in range(3))
     print(f"one 1e7-sample record (motion + 3 loads): {long:6.3f} s  (target < 1 s, ratio {long:5.2f})")
 
