@@ -80,7 +80,8 @@ class DaskExecutor:
         """
         from dask.distributed import as_completed
 
-        futures = {self.client.submit(function, item, pure=False): index for index, item in enumerate(items)}
+        # one message for all tasks (client.map), not one round trip per task
+        futures = {future: index for index, future in enumerate(self.client.map(function, items, pure=False))}
         for future in as_completed(futures):
             index = futures[future]
             try:
