@@ -18,7 +18,9 @@ FLAGS = {"harmonics": "--harmonics", "settle_tolerance": "--settle-tolerance",
 def register(parser) -> None:
     from tunnelid.pipelines.flutter import FlutterOptions as O
 
-    parser.add_argument("campaign", type=Path, help="campaign folder (campaign.toml, runs.csv, data/)")
+    parser.add_argument("campaign", type=Path, nargs="+",
+                        help="campaign folder (campaign.toml, runs.csv, data/); several: one OUT/<name>/ each "
+                             "and OUT/batch.csv (docs/batch.md)")
     parser.add_argument("--harmonics", type=int, default=option_default(O, "harmonics"),
                         help="harmonics fitted per channel (default %(default)s)")
     parser.add_argument("--settle-tolerance", type=float, default=option_default(O, "settle_tolerance"),
@@ -49,6 +51,12 @@ def figure_makers(result) -> dict:
 
 
 def handle(args) -> int:
+    if isinstance(args.campaign, list):  # several campaigns: one job each (tunnelid.batch)
+        if len(args.campaign) > 1:
+            from tunnelid.cli.cmd_batch import run_shorthand
+
+            return run_shorthand(args, "campaign")
+        args.campaign = args.campaign[0]
     from tunnelid.pipelines import flutter
 
     check_target(args, inputs=[args.campaign])

@@ -24,6 +24,9 @@ def register(parser) -> None:
     parser.add_argument("--radiation-target", type=float, default=option_default(O, "radiation_target"),
                         help="R² target of the radiation state-space fit (default %(default)s)")
     add_output_arguments(parser, figures=False)
+    from tunnelid.cli.design_table import register_sea_states
+
+    register_sea_states(parser)
     parser.set_defaults(handler=handle)
 
 
@@ -34,4 +37,8 @@ def handle(args) -> int:
     if not (0.0 < args.radiation_target < 1.0):
         raise OptionError(f"--radiation-target must be between 0 and 1, got {args.radiation_target}")
     options = build_options(floater.FloaterOptions, FLAGS, method=args.method, radiation_target=args.radiation_target)
+    if args.sea_states is not None:  # a design table: statistics.csv (tunnelid.cli.design_table)
+        from tunnelid.cli.design_table import handle_sea_states
+
+        return handle_sea_states(args, options)
     return finish(floater.run(args.platform, options), args)

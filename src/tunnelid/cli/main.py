@@ -76,6 +76,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     _use_file_backend()
     args.argv = ["tunnelid", *(sys.argv[1:] if argv is None else argv)]
+    args.tunnelid_argv = list(sys.argv[1:] if argv is None else argv)  # for the several-inputs shorthand
     try:
         return int(args.handler(args) or 0)
     except TunnelidError as error:

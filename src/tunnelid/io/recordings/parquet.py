@@ -18,8 +18,15 @@ SUFFIXES = (".parquet", ".pq")
 def _open(path: Path):
     import pyarrow.parquet as pq
 
+    import pyarrow as pa
+
+    from tunnelid.io.provenance import read_bytes_with_digest
+
     try:
-        return pq.ParquetFile(path)
+        # one read of the bytes for both the reduction and the provenance digest (None: too large,
+        # streamed and hashed separately)
+        data = read_bytes_with_digest(path)
+        return pq.ParquetFile(path if data is None else pa.BufferReader(data))
     except Exception as error:  # pyarrow raises several types for a corrupt footer
         raise DataError(f"cannot be read as Parquet (truncated or corrupt): {error}", file=str(path)) from None
 
