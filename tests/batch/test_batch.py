@@ -31,12 +31,14 @@ def inputs(tmp_path, repo_root):
 
 
 def _files(folder: Path) -> dict:
-    """Every file's bytes; metadata.json without its creation time."""
+    """Every file's bytes; metadata.json without its creation time and command line (the output
+    path in it differs between the batch and the serial run)."""
     out = {}
     for path in sorted(folder.iterdir()):
         if path.name == "metadata.json":
             document = json.loads(path.read_text())
             document.pop("created_utc")
+            document.pop("command_line", None)
             out[path.name] = document
         else:
             out[path.name] = path.read_bytes()
