@@ -28,9 +28,20 @@ def _command_modules():
             yield importlib.import_module(f"tunnelid.cli.{info.name}")
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, like every other error of the command.
+
+    argparse prints the whole usage block before its message; a wrong option is a bad input like
+    any other, so it gets the same one line (``tunnelid COMMAND --help`` shows the usage).
+    """
+
+    def error(self, message):
+        self.exit(2, f"tunnelid: error: {self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser, with every discovered sub-command."""
-    parser = argparse.ArgumentParser(
+    parser = _OneLineParser(
         prog="tunnelid",
         description="Wind-tunnel and HIL identification: coefficient tables from raw recordings.",
     )
