@@ -9,6 +9,13 @@ Both run with single-threaded BLAS (set below unless the environment says otherw
 products here are (10^5 x 12) by (12 x 12), too small for OpenBLAS threads to pay off, and on a
 shared 2-core machine spinning BLAS threads made every product several times slower.
 
+Second part, dropouts: the same model and steps with 1 % of the frames lost, in bursts of 5-50
+samples (a DAQ or network dropout loses every channel of a frame). filterpy runs its plain
+predict/update loop (no update on a lost frame), tunnelid the ``"segmented"`` engine (the exact
+time-varying filter, Joseph recursion only while the covariance re-converges after a gap). Target:
+at least 50x, equal to filterpy within 1e-8 of each state's standard deviation at every step
+(both start from the steady prior).
+
 Run: python benchmarks/bench_kalman.py
 """
 
@@ -87,5 +94,47 @@ def main():
     print(f"max |K_filterpy(final) - K_DARE|: {gain_difference:.2e}")
 
 
+
+def dropouts():
+    rng = np.random.default_rng(2025)
+    model = make_model(rng)
+    z = np.cumsum(rng.standard_normal((STEPS, 6)), axis=0) * 1e-2 + 1e-2 * rng.standard_normal((STEPS, 6))
+    lost = 0
+    while lost < 0.01 * STEPS:
+        length = int(rng.integers(5, 51))
+        start = int(rng.integers(0, STEPS - length))
+        lost += int(np.isfinite(z[start:start + length, 0]).sum())
+        z[start:start + length] = np.nan
+    P_inf = steady_state_gain(model).predicted_covariance
+    ours_time = np.inf
+    for _ in range(3):
+        start = time.perf_counter()
+        ours = kalman_filter(model, z, initial_state=np.zeros(12), initial_covariance=P_inf, engine="segmented")
+        ours_time = min(ours_time, time.perf_counter() - start)
+    kf = KalmanFilter(dim_x=12, dim_z=6)
+    kf.F, kf.Q, kf.H, kf.R = model.F.copy(), model.Q.copy(), model.H.copy(), model.R.copy()
+    kf.x, kf.P = np.zeros((12, 1)), P_inf.copy()
+    theirs = np.empty((STEPS, 12))
+    start = time.perf_counter()
+    for k in range(STEPS):
+        if k:
+            kf.predict()
+        if not np.isnan(z[k, 0]):
+            kf.update(z[k].reshape(6, 1))
+        theirs[k] = kf.x[:, 0]
+    theirs_time = time.perf_counter() - start
+    scale = theirs.std(axis=0)
+    difference = float(np.max(np.abs(ours.filtered - theirs) / scale))
+    ratio = theirs_time / ours_time
+    windows = int(np.sum(np.diff(np.concatenate([[0], np.isnan(z[:, 0]).astype(int)])) == 1))
+    print(f"\ndropouts: {np.isnan(z[:, 0]).mean():.2%} of the frames lost in {windows} bursts")
+    print(f"tunnelid segmented engine: {ours_time:.4f} s (best of 3)")
+    print(f"filterpy 2.0 loop:         {theirs_time:.4f} s (one run)")
+    print(f"ratio {ratio:.1f}x (target >= {TARGET_RATIO:.0f}x): {'PASS' if ratio >= TARGET_RATIO else 'FAIL'}")
+    print(f"max |ours - filterpy| / std, every step: {difference:.2e} (target <= 1e-8): "
+          f"{'PASS' if difference <= 1e-8 else 'FAIL'}")
+
+
 if __name__ == "__main__":
     main()
+    dropouts()

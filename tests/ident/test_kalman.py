@@ -204,3 +204,67 @@ def test_bad_inputs_are_clear_errors():
         LinearGaussianModel(F=np.eye(2), H=np.ones((1, 3)), Q=np.eye(2), R=np.eye(1))
     with pytest.raises(OptionError, match="needs both an encoder and an accelerometer"):
         kinematic_model(dt=0.01, jerk_density=1.0, position_noise=1e-3, bias_density=1e-3)
+
+
+def _burst_dropouts(z, rng, fraction, lengths=(3, 30), channels=None):
+    z = z.copy()
+    lost, total = 0, fraction * z.shape[0]
+    while lost < total:
+        length = int(rng.integers(*lengths))
+        start = int(rng.integers(0, z.shape[0] - length))
+        columns = slice(None) if channels is None else [int(rng.integers(0, z.shape[1]))]
+        z[start:start + length, columns] = np.nan
+        lost += length
+    return z
+
+
+@pytest.mark.parametrize("case", ["bursts", "single_channel", "multirate_with_prior"])
+def test_segmented_engine_equals_the_time_varying_filter_with_dropouts(case):
+    rng = np.random.default_rng(21)
+    if case == "multirate_with_prior":
+        model = kinematic_model(dt=0.01, jerk_density=50.0, position_noise=1e-3, acceleration_noise=0.05,
+                                bias_density=1e-4)
+    else:
+        model = _ca_model(q=20.0)
+    _, z = _simulate(model, 2500, rng)
+    x0, P0 = np.zeros(model.n_states), None
+    if case == "bursts":
+        z = _burst_dropouts(z, rng, 0.03)
+        z[-3:] = np.nan                                  # a gap that runs to the end of the record
+    elif case == "single_channel":
+        z = _burst_dropouts(z, rng, 0.03, lengths=(1, 12), channels=True)
+        z[0, 1] = np.nan
+    else:
+        z[1::2, 1] = np.nan
+        z[900:960, 0] = np.nan
+        P0 = np.diag([1e-2, 1e-1, 1.0, 1e-2][:model.n_states])
+    joseph = kalman_smooth(model, z, initial_state=x0, initial_covariance=P0, engine="joseph")
+    segmented = kalman_smooth(model, z, initial_state=x0, initial_covariance=P0, engine="segmented")
+    scale = np.std(joseph.smoothed, axis=0)
+    assert segmented.engine == "segmented"
+    assert np.max(np.abs(segmented.filtered - joseph.filtered) / scale) < 1e-8
+    assert np.max(np.abs(segmented.smoothed - joseph.smoothed) / scale) < 1e-8
+    for name in ("filtered_covariance", "predicted_covariance", "smoothed_covariance"):
+        ours, theirs = np.asarray(getattr(segmented, name)), np.asarray(getattr(joseph, name))
+        relative = np.abs(ours - theirs) / np.sqrt(np.einsum("kii,kjj->kij", theirs, theirs))
+        assert relative.max() < 1e-7, name
+    np.testing.assert_array_equal(np.isnan(segmented.innovations), np.isnan(joseph.innovations))
+    np.testing.assert_allclose(segmented.nis, joseph.nis, rtol=1e-6, atol=1e-9)
+    assert segmented.log_likelihood == pytest.approx(joseph.log_likelihood, rel=1e-10)
+    # auto picks the segmented engine when samples are missing
+    assert kalman_filter(model, z, initial_state=x0, initial_covariance=P0).engine == "segmented"
+
+
+def test_indexed_covariance_behaves_like_the_full_array():
+    rng = np.random.default_rng(22)
+    model = _ca_model()
+    _, z = _simulate(model, 400, rng)
+    z[100:110] = np.nan
+    result = kalman_smooth(model, np.stack([z, z]), engine="segmented")
+    full = np.asarray(result.smoothed_covariance)
+    assert result.smoothed_covariance.shape == full.shape == (2, 400, 3, 3)
+    np.testing.assert_array_equal(result.smoothed_covariance[1, :, 0, 0], full[1, :, 0, 0])
+    np.testing.assert_array_equal(np.asarray(result.smoothed_covariance[0]), full[0])
+    np.testing.assert_array_equal(result.smoothed_covariance[0, 105], full[0, 105])
+    np.testing.assert_array_equal(result.smoothed_covariance - full, np.zeros_like(full))
+    assert not np.allclose(full[0, 105], full[0, 300])   # the gap shows in the covariance

@@ -22,8 +22,21 @@ Engines (:func:`kalman_smooth`, :func:`kalman_filter`):
     handled by a per-channel mask: the channel's row of H is zeroed and its innovation set to 0,
     which removes it exactly from that step's update. Batched over independent systems of the same
     shape (e.g. one per degree of freedom), each with its own model.
+``"segmented"``
+    The time-varying filter (and smoother) of ``"joseph"`` at a fraction of its cost when samples
+    are missing in bursts: the covariance recursion does not depend on the data; away from gaps it
+    sits at the DARE solution, after a gap it re-converges to it. The Joseph recursion runs only on
+    those windows (from the first missing sample of a burst until every channel is present and
+    P- is within ``SEGMENT_LINEAR`` = 1e-8 of P-inf, relative to sqrt(P_ii P_jj); then linearised,
+    dP -> A dP A^T, in closed form until ``SEGMENT_TOLERANCE`` = 1e-10), all windows of a record at
+    once; the states are the steady LTI recursion with the windows spliced in (one vectorised
+    recursion, the windows evaluated at once, one sequential junction per window). The smoother
+    likewise (gain C_k on the windows, G-inf elsewhere; the smoothed covariance decays back
+    before each window). Covariances come as :class:`IndexedCovariance` (a table of the distinct
+    matrices). A record whose gaps leave no time to re-converge (a channel at half the rate)
+    becomes a chain of one-step windows: exact, but as slow as ``"joseph"``.
 ``"auto"``
-    ``"steady"`` when no sample is missing, ``"joseph"`` otherwise.
+    ``"steady"`` when no sample is missing, ``"segmented"`` otherwise.
 
 References
 ----------
@@ -55,9 +68,10 @@ __all__ = [
     "kalman_smooth",
     "innovation_diagnostics",
     "linear_recursion",
+    "IndexedCovariance",
 ]
 
-ENGINES = ("auto", "steady", "joseph")
+ENGINES = ("auto", "steady", "joseph", "segmented")
 
 
 @dataclass(frozen=True)
@@ -104,6 +118,70 @@ class LinearGaussianModel:
     @property
     def n_measurements(self) -> int:
         return self.H.shape[0]
+
+
+class IndexedCovariance(np.lib.mixins.NDArrayOperatorsMixin):
+    """A stack of covariance matrices stored as a table of distinct matrices and an index per step.
+
+    Most steps of a record with dropouts share the steady-state covariance; storing (N, n, n)
+    copies of it would cost more than the filter. ``obj[b, k]`` is ``table[index[b, k]]``; any
+    indexing, ``np.asarray(obj)`` and arithmetic behave as on the full array (materialised on demand).
+
+    Parameters
+    ----------
+    table : ndarray (T, n, n)
+        The distinct matrices.
+    index : ndarray of int (..., N)
+        Row of ``table`` of each step.
+    """
+
+    def __init__(self, table: np.ndarray, index: np.ndarray):
+        self.table = np.asarray(table)
+        self.index = np.asarray(index, dtype=np.intp)
+
+    @property
+    def shape(self) -> tuple:
+        """Shape of the full array, index.shape + (n, n)."""
+        return self.index.shape + self.table.shape[1:]
+
+    @property
+    def ndim(self) -> int:
+        """Number of dimensions of the full array."""
+        return len(self.shape)
+
+    @property
+    def dtype(self):
+        """Element type."""
+        return self.table.dtype
+
+    def __len__(self) -> int:
+        return self.shape[0]
+
+    def __array__(self, dtype=None, copy=None):
+        full = self.table[self.index]
+        return full if dtype is None else full.astype(dtype)
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        inputs = tuple(np.asarray(x) if isinstance(x, IndexedCovariance) else x for x in inputs)
+        return getattr(ufunc, method)(*inputs, **kwargs)
+
+    def __getitem__(self, key):
+        key = key if isinstance(key, tuple) else (key,)
+        if any(part is Ellipsis or part is None for part in key):
+            return np.asarray(self)[key]
+        lead = self.index.ndim
+        rows = self.index[key[:lead]]
+        rest = key[lead:]
+        if not rest and np.ndim(rows) > 0:
+            return IndexedCovariance(self.table, rows)
+        return self.table[(slice(None),) + rest][rows]
+
+    def __repr__(self) -> str:
+        return f"IndexedCovariance(shape={self.shape}, distinct={self.table.shape[0]})"
+
+
+def _is_array(value) -> bool:
+    return isinstance(value, (np.ndarray, IndexedCovariance))
 
 
 @dataclass(frozen=True)
@@ -156,7 +234,7 @@ class KalmanResult:
     smoothed, smoothed_covariance : ndarray or None
         RTS estimates (None from :func:`kalman_filter`).
     engine : str
-        ``"steady"`` or ``"joseph"``.
+        ``"steady"``, ``"joseph"`` or ``"segmented"``.
     log_likelihood : float or ndarray (B,)
         Gaussian log-likelihood of the measurements present, sum over k of
         -0.5 (nu^T S^-1 nu + ln det 2 pi S) over the channels present (for tuning noise levels).
@@ -416,6 +494,423 @@ def _joseph_filter(models, z: np.ndarray, x0: np.ndarray, P0: np.ndarray, smooth
     return KalmanResult(**result)
 
 
+# --------------------------------------------------------------------------- segmented (dropouts)
+#: Relative distance of a covariance to its steady value, max |P - P_inf| / sqrt(P_ii P_jj), below
+#: which the steady gain is used again after a gap.
+SEGMENT_TOLERANCE = 1e-10
+
+
+class _Power:
+    """Products A^j v for many j, by eigen-decomposition (well-conditioned A) or repeated products."""
+
+    def __init__(self, A: np.ndarray):
+        self.A = A
+        eigenvalues, V = np.linalg.eig(A)
+        self.modal = bool(np.linalg.cond(V) < 1e6)
+        self.rate = float(np.max(np.abs(eigenvalues))) if eigenvalues.size else 0.0
+        if self.modal:
+            self.eigenvalues, self.V, self.V_inv = eigenvalues, V, np.linalg.inv(V)
+
+    def apply(self, j: int, v: np.ndarray) -> np.ndarray:
+        """A^j v."""
+        if j <= 0:
+            return v
+        if self.modal:
+            return (self.V @ (self.eigenvalues**j * (self.V_inv @ v))).real
+        return np.linalg.matrix_power(self.A, j) @ v
+
+    def sequence(self, count: int, v: np.ndarray) -> np.ndarray:
+        """A^j v for j = 1..count, shape (count, n)."""
+        if self.modal:
+            powers = self.eigenvalues[None, :] ** np.arange(1, count + 1)[:, None]
+            return ((powers * (self.V_inv @ v)[None]) @ self.V.T).real
+        out = np.empty((count, v.size))
+        for j in range(count):
+            v = self.A @ v
+            out[j] = v
+        return out
+
+    def congruence(self, count: int, D: np.ndarray) -> np.ndarray:
+        """A^j D A^jT for j = 1..count, shape (count, n, n)."""
+        if self.modal:
+            powers = self.eigenvalues[None, :] ** np.arange(1, count + 1)[:, None]
+            M = self.V_inv @ D @ self.V_inv.T
+            out = (self.V[None] @ (powers[:, :, None] * M[None] * powers[:, None, :]) @ self.V.T[None]).real
+        else:
+            out = np.empty((count, *D.shape))
+            for j in range(count):
+                D = self.A @ D @ self.A.T
+                out[j] = D
+        return 0.5 * (out + out.transpose(0, 2, 1))
+
+
+def _decay_length(power: _Power, size: float, tolerance: float, cap: int) -> int:
+    """Steps after which a deviation of relative ``size`` decayed by A^j is below ``tolerance``."""
+    if size <= tolerance or cap <= 0:
+        return 0
+    if not 0 < power.rate < 1:
+        return cap
+    return min(cap, int(math.ceil(math.log(tolerance / size) / math.log(power.rate))) + 2)
+
+
+def _piecewise_recursion(A_inf: np.ndarray, b: np.ndarray, windows: dict, threshold: float) -> np.ndarray:
+    """y[k] = A_k y[k-1] + b[k] (y[-1] = 0), A_k = A_inf except on the windows.
+
+    ``windows``: ``start`` (W,), ``length`` (W,), ``A`` (W, L, n, n) and ``b`` (W, L, n), padded
+    beyond each length. The steady stretches are one vectorised LTI recursion
+    (:func:`linear_recursion`); the windows are evaluated all at once as y[s+j] = Phi_j y[s-1] + u_j
+    (Phi_j the product of their matrices, u_j their zero-state response); one sequential junction per
+    window; the window's effect on the following steady steps, A_inf^j (y - y_LTI), is added until
+    it falls below ``threshold`` (relative to the largest |y|).
+    """
+    steps, n = b.shape
+    y0 = linear_recursion(A_inf, b)
+    count = windows["start"].size
+    if not count:
+        return y0
+    power = _Power(A_inf)
+    A_w, b_w = windows["A"], windows["b"]
+    Phi = np.empty_like(A_w)
+    u = np.empty_like(b_w)
+    current = np.broadcast_to(np.eye(n), (count, n, n))
+    state = np.zeros((count, n))
+    for j in range(A_w.shape[1]):
+        current = A_w[:, j] @ current
+        state = np.einsum("wij,wj->wi", A_w[:, j], state) + b_w[:, j]
+        Phi[:, j], u[:, j] = current, state
+    y = y0.copy()
+    reference = float(np.max(np.abs(y0))) + 1e-300
+    d_end, previous_end = np.zeros(n), -1
+    order = np.argsort(windows["start"])
+    for position, w in enumerate(order):
+        start, length = int(windows["start"][w]), int(windows["length"][w])
+        gap = start - 1 - previous_end
+        d_before = power.apply(gap, d_end) if start > 0 else np.zeros(n)
+        y_before = y[start - 1] + (d_before if gap > 0 else 0.0) if start > 0 else np.zeros(n)
+        if gap > 0 and start > 0:                               # the decay of the previous window's effect
+            y[start - 1] = y_before
+        y_window = Phi[w, :length] @ y_before + u[w, :length]
+        y[start:start + length] = y_window
+        d_end, previous_end = y_window[-1] - y0[start + length - 1], start + length - 1
+        following = int(windows["start"][order[position + 1]]) if position + 1 < count else steps
+        room = following - 1 - previous_end - 1                 # steady steps before the next window's s-1
+        size = float(np.max(np.abs(d_end))) / reference
+        span = _decay_length(power, size / threshold * 1e-16, 1e-16, max(room, 0)) if size > 0 else 0
+        if span:
+            y[previous_end + 1:previous_end + 1 + span] += power.sequence(span, d_end)
+    return y
+
+
+#: Relative deviation below which the Riccati recursion is continued linearised (closed form).
+SEGMENT_LINEAR = 1e-8
+
+
+def _covariance_windows(model, steady, present, full, starts, stops, P_start, tolerance, inverse_scale) -> list:
+    """The Joseph covariance recursion of several windows at once, window w from ``starts[w]`` (prior
+    ``P_start[w]``) until it is back near the steady state or reaches ``stops[w]``.
+
+    The exact recursion runs until every channel is present and max |P- - P-inf| / sqrt(P_ii P_jj)
+    < ``SEGMENT_LINEAR``; from there the deviation decays as A dP A^T (A = F (I - K H), the
+    steady closed loop; the neglected term is of second order, ~1e-16 relative), evaluated in
+    closed form for all remaining steps at once until it is below ``tolerance``. Returns one dict
+    per window (per-step Pp, Pf, K, S, A, mask; P_next, the prior after the window; converged).
+    """
+    F, H, Q, R = model.F, model.H, model.Q, model.R
+    n, m = model.n_states, model.n_measurements
+    steps = present.shape[0]
+    P_inf, K_inf = steady.predicted_covariance, steady.gain
+    switch = max(tolerance, SEGMENT_LINEAR)
+    count = starts.size
+    P = np.array(P_start, dtype=float)
+    eye, eye_m = np.eye(n), np.eye(m)
+    active = np.ones(count, dtype=bool)
+    lengths = np.zeros(count, dtype=np.intp)
+    reached = np.zeros(count, dtype=bool)
+    P_next = np.empty_like(P)
+    store = {name: [] for name in ("Pp", "Pf", "K", "S", "mask")}
+    j = 0
+    while active.any():
+        k = np.minimum(starts + j, steps - 1)
+        mask = present[k] | ~active[:, None]
+        Hk = H[None] * mask[:, :, None]
+        Rk = R[None] * (mask[:, :, None] & mask[:, None, :]) + eye_m[None] * ~mask[:, :, None]
+        PHt = P @ Hk.transpose(0, 2, 1)
+        S = Hk @ PHt + Rk
+        K = np.linalg.solve(S, PHt.transpose(0, 2, 1)).transpose(0, 2, 1)
+        IKH = eye[None] - K @ Hk
+        Pf = IKH @ P @ IKH.transpose(0, 2, 1) + K @ Rk @ K.transpose(0, 2, 1)
+        Pf = 0.5 * (Pf + Pf.transpose(0, 2, 1))
+        for name, value in (("Pp", P), ("Pf", Pf), ("K", K), ("S", S), ("mask", mask)):
+            store[name].append(value)
+        P = F[None] @ Pf @ F.T[None] + Q[None]
+        P = 0.5 * (P + P.transpose(0, 2, 1))
+        j += 1
+        following = starts + j
+        inside = following < np.minimum(stops, steps)
+        back = inside & full[np.minimum(following, steps - 1)] & \
+            (np.max(np.abs(P - P_inf[None]) * inverse_scale[None], axis=(1, 2)) < switch)
+        done = active & (back | ~inside)
+        lengths[done], reached[done] = j, back[done]
+        P_next[done] = P[done]
+        active &= ~done
+    stacked = {name: np.stack(value, axis=1) for name, value in store.items()}
+    closed_loop = _Power(F @ (eye - K_inf @ H))
+    windows = []
+    for w in range(count):
+        L = int(lengths[w])
+        window = {name: stacked[name][w, :L] for name in stacked}
+        converged = bool(reached[w])
+        prior_after = P_next[w]
+        if converged:
+            deviation = prior_after - P_inf
+            size = float(np.max(np.abs(deviation) * inverse_scale))
+            room = int(min(stops[w], steps) - (starts[w] + L))
+            span = _decay_length(_Squared(closed_loop), size, tolerance, room)
+            if span:
+                while True:                        # non-normal transients: lengthen until it is below
+                    decayed = closed_loop.congruence(span, deviation) + P_inf   # priors after 1..span steps
+                    below = np.max(np.abs(decayed - P_inf[None]) * inverse_scale[None], axis=(1, 2)) < tolerance
+                    if below.any() or span >= room:
+                        break
+                    span = min(room, 2 * span)
+                if below.any():
+                    span = int(np.argmax(below)) + 1
+                    decayed = decayed[:span]
+                Pp = np.concatenate([prior_after[None], decayed[:-1]])
+                S = H[None] @ Pp @ H.T[None] + R[None]
+                K = np.linalg.solve(S, H[None] @ Pp).transpose(0, 2, 1)
+                IKH = eye[None] - K @ H[None]
+                Pf = IKH @ Pp @ IKH.transpose(0, 2, 1) + K @ R[None] @ K.transpose(0, 2, 1)
+                Pf = 0.5 * (Pf + Pf.transpose(0, 2, 1))
+                tail = {"Pp": Pp, "Pf": Pf, "K": K, "S": S, "mask": np.ones((span, m), dtype=bool)}
+                window = {name: np.concatenate([window[name], tail[name]]) for name in window}
+                prior_after = decayed[-1]
+                converged = float(np.max(np.abs(prior_after - P_inf) * inverse_scale)) < tolerance
+        window["A"] = (eye[None] - window["K"] @ (H[None] * window["mask"][:, :, None])) @ F
+        both = window["mask"][:, :, None] & window["mask"][:, None, :]
+        window["S_inv"] = np.linalg.inv(window["S"]) * both
+        window["logdet"] = np.linalg.slogdet(window["S"])[1]
+        window.update(start=int(starts[w]), length=window["Pp"].shape[0], P_next=prior_after, converged=converged)
+        windows.append(window)
+    return windows
+
+
+def _select_windows(model, steady, present, full, P0, tolerance, inverse_scale) -> dict:
+    """The windows of the time-varying covariance recursion of one record, as padded arrays.
+
+    One window per burst of missing samples (and one at step 0 when the prior is not the steady
+    one), all computed at once from P-inf. A window that reaches the next burst before converging
+    hands its covariance on: the next one is recomputed from it (in rounds, all such at once; a
+    record whose gaps never leave time to re-converge, e.g. a channel at half the rate, becomes a
+    chain of short windows and costs as much as the plain time-varying loop).
+    """
+    steps = present.shape[0]
+    P_inf = steady.predicted_covariance
+    first = np.flatnonzero(~full & np.concatenate([[True], full[:-1]]))
+    initial_steady = bool(full[0]) and float(np.max(np.abs(P0 - P_inf) * inverse_scale)) < tolerance
+    if not initial_steady and (first.size == 0 or first[0] != 0):
+        first = np.concatenate([[0], first]).astype(np.intp)
+    if first.size == 0:
+        return {"start": np.zeros(0, dtype=np.intp)}
+    stops = np.append(first[1:], steps)
+    P_start = np.broadcast_to(P_inf, (first.size, *P_inf.shape)).copy()
+    if not initial_steady:
+        P_start[0] = P0
+    result = [None] * first.size
+    todo = np.arange(first.size)
+    while todo.size:
+        for i, window in zip(todo, _covariance_windows(model, steady, present, full, first[todo], stops[todo],
+                                                       P_start[todo], tolerance, inverse_scale)):
+            result[i] = window
+        todo = np.array([i + 1 for i in todo if not result[i]["converged"] and i + 1 < first.size], dtype=np.intp)
+        for i in todo:
+            P_start[i] = result[i - 1]["P_next"]
+    return _pad_windows(result)
+
+
+def _pad_windows(windows: list) -> dict:
+    """Per-window arrays of different lengths as one padded array each (padding repeats the last row)."""
+    span = max(w["length"] for w in windows)
+    out = {"start": np.array([w["start"] for w in windows], dtype=np.intp),
+           "length": np.array([w["length"] for w in windows], dtype=np.intp),
+           "P_next": np.stack([w["P_next"] for w in windows]),
+           "converged": np.array([w["converged"] for w in windows])}
+    for name in ("Pp", "Pf", "K", "S", "mask", "A", "S_inv", "logdet"):
+        arrays = []
+        for w in windows:
+            value = w[name]
+            pad = [(0, span - value.shape[0])] + [(0, 0)] * (value.ndim - 1)
+            arrays.append(np.pad(value, pad, mode="edge"))
+        out[name] = np.stack(arrays)
+    return out
+
+
+def _segmented_filter(model: LinearGaussianModel, z: np.ndarray, x0: np.ndarray, P0: np.ndarray, smooth: bool,
+                      tolerance: float = SEGMENT_TOLERANCE) -> KalmanResult:
+    """Exact time-varying filter (and RTS smoother) of one system, steady gain where it has converged."""
+    steady = steady_state_gain(model)
+    F, H, R = model.F, model.H, model.R
+    n = model.n_states
+    steps = z.shape[0]
+    eye = np.eye(n)
+    P_inf, Pf_inf, K_inf, S_inf = (steady.predicted_covariance, steady.filtered_covariance, steady.gain,
+                                   steady.innovation_covariance)
+    inverse_scale = 1.0 / (np.sqrt(np.outer(np.diag(P_inf), np.diag(P_inf))) + 1e-300)
+    present = ~np.isnan(z)
+    z_filled = np.where(present, z, 0.0)
+    full = present.all(axis=1)
+    windows = _select_windows(model, steady, present, full, P0, tolerance, inverse_scale)
+    count = windows["start"].size
+    # ---- filter states: steady LTI recursion with the windows spliced in
+    b = z_filled @ K_inf.T
+    b[0] += (eye - K_inf @ H) @ x0
+    A_inf = (eye - K_inf @ H) @ F
+    if count:
+        span = windows["Pp"].shape[1]
+        steps_of = np.minimum(windows["start"][:, None] + np.arange(span), steps - 1)     # (W, L)
+        windows["b"] = np.einsum("wlij,wlj->wli", windows["K"], z_filled[steps_of] * windows["mask"])
+        if windows["start"][0] == 0:                      # the first prior is x0
+            H0 = H * windows["mask"][0, 0][:, None]
+            windows["b"][0, 0] += (eye - windows["K"][0, 0] @ H0) @ x0
+    filtered = _piecewise_recursion(A_inf, b, windows, tolerance * 1e-6)
+    predicted = np.empty_like(filtered)
+    predicted[0] = x0
+    predicted[1:] = filtered[:-1] @ F.T
+    # ---- covariances (a table of distinct matrices), innovations, NIS, likelihood
+    index = np.zeros(steps, dtype=np.intp)                 # 0: steady; 1 + row of the window tables
+    rows = [np.zeros(0, dtype=np.intp)]
+    offset = 1
+    if count:
+        valid = np.arange(windows["Pp"].shape[1])[None, :] < windows["length"][:, None]
+        flat = np.flatnonzero(valid.ravel())
+        at = (windows["start"][:, None] + np.arange(windows["Pp"].shape[1])[None, :]).ravel()[flat]
+        index[at] = offset + np.arange(flat.size)
+        rows = flat
+    def table(steady_value, name):  # noqa: E306 - flat per-step table of a window quantity
+        if not count:
+            return steady_value[None]
+        values = windows[name].reshape(-1, *windows[name].shape[2:])[rows]
+        return np.concatenate([steady_value[None], values])
+    Pp_table, Pf_table = table(P_inf, "Pp"), table(Pf_inf, "Pf")
+    S_inv_table = table(np.linalg.inv(S_inf), "S_inv")
+    logdet_table = table(np.array(np.linalg.slogdet(S_inf)[1]), "logdet")
+    nu = z_filled - predicted @ H.T
+    nu[~present] = 0.0
+    irregular = np.flatnonzero(index)
+    nis = np.einsum("ki,ij,kj->k", nu @ S_inv_table[0].T if False else nu, S_inv_table[0], nu)
+    if irregular.size:
+        nis[irregular] = np.einsum("ki,kij,kj->k", nu[irregular], S_inv_table[index[irregular]], nu[irregular])
+    channels = present.sum(axis=1)
+    log_likelihood = -0.5 * float(np.sum(nis + logdet_table[index] + channels * math.log(2 * math.pi)))
+    variance_table = np.einsum("ij,tjk,ik->ti", H, Pp_table, H) + np.diag(R)
+    result = dict(filtered=filtered[None], filtered_covariance=IndexedCovariance(Pf_table, index[None]),
+                  predicted=predicted[None], predicted_covariance=IndexedCovariance(Pp_table, index[None]),
+                  innovations=np.where(present, nu, np.nan)[None],
+                  innovation_variance=np.where(present, variance_table[index], np.nan)[None],
+                  nis=np.where(channels > 0, nis, np.nan)[None], channels_present=channels[None],
+                  engine="segmented", log_likelihood=np.array([log_likelihood]))
+    if smooth:
+        result.update(_segmented_smoother(model, steady, windows, filtered, tolerance))
+    return KalmanResult(**result)
+
+
+def _segmented_smoother(model, steady, windows, filtered, tolerance):
+    """RTS smoother matching :func:`_segmented_filter`: gain C_k = P+_k F^T (P-_{k+1})^-1 on the
+    filter's windows, G-inf elsewhere, as a reversed piecewise recursion. The smoothed covariance
+    differs from its steady value on each window and, decaying as G-inf^j dP G-inf^jT, before it."""
+    F = model.F
+    n = model.n_states
+    steps = filtered.shape[0]
+    G_inf, Ps_inf = steady.smoother_gain, steady.smoothed_covariance
+    eye = np.eye(n)
+    count = windows["start"].size
+    c = filtered @ (eye - G_inf @ F).T
+    c[-1] = filtered[-1]
+    if not count:
+        smoothed = linear_recursion(G_inf, c, reverse=True)
+        return {"smoothed": smoothed[None],
+                "smoothed_covariance": IndexedCovariance(Ps_inf[None], np.zeros((1, steps), dtype=np.intp))}
+    span = windows["Pp"].shape[1]
+    starts, lengths = windows["start"], windows["length"]
+    local = np.arange(span)[None, :]
+    valid = local < lengths[:, None]
+    # the prior of each window step's successor: the next row, or P_next after the last step
+    Pp_next = np.concatenate([windows["Pp"][:, 1:], windows["Pp"][:, -1:]], axis=1)
+    last = lengths - 1
+    Pp_next[np.arange(count), last] = windows["P_next"]
+    C = np.linalg.solve(Pp_next, F[None, None] @ windows["Pf"]).transpose(0, 1, 3, 2)
+    steps_of = np.minimum(starts[:, None] + local, steps - 1)
+    cw = np.einsum("wlij,wlj->wli", eye[None, None] - C @ F, filtered[steps_of])
+    ends = starts + last
+    at_end = ends == steps - 1
+    cw[at_end, last[at_end]] = filtered[-1]             # the record's last step: x_s = x_f
+    # reversed time: window w covers k' = N-1-ends .. with its matrices in reverse order
+    reverse_index = np.clip(last[:, None] - local, 0, span - 1)
+    rows = np.arange(count)[:, None]
+    reversed_windows = {"start": steps - 1 - ends, "length": lengths,
+                        "A": np.where(valid[..., None, None], C[rows, reverse_index], eye),
+                        "b": np.where(valid[..., None], cw[rows, reverse_index], 0.0)}
+    smoothed = _piecewise_recursion(G_inf, c[::-1].copy(), reversed_windows, tolerance * 1e-6)[::-1].copy()
+    # ---- covariance: backward through each window from the value after it, then the decay before it
+    scale = np.sqrt(np.outer(np.diag(Ps_inf), np.diag(Ps_inf))) + 1e-300
+    power = _Power(G_inf)
+    Ps_window = np.empty_like(windows["Pf"])
+    after = np.broadcast_to(Ps_inf, (count, n, n)).copy()   # assume steady after; fixed below if not
+    order = np.argsort(starts)
+
+    def backward(w_rows, P_after):
+        P_next = P_after
+        for j in range(span - 1, -1, -1):
+            here = j < lengths[w_rows]
+            P = windows["Pf"][w_rows, j] + C[w_rows, j] @ (P_next - Pp_next[w_rows, j]) @ \
+                C[w_rows, j].transpose(0, 2, 1)
+            is_last = (starts[w_rows] + j) == steps - 1
+            P = np.where(is_last[:, None, None], windows["Pf"][w_rows, j], P)
+            P = 0.5 * (P + P.transpose(0, 2, 1))
+            P_next = np.where(here[:, None, None], P, P_next)
+            Ps_window[w_rows, j] = P_next
+    backward(np.arange(count), after)
+    blocks, index = [Ps_inf[None]], np.zeros(steps, dtype=np.intp)
+    rows_used = 1
+    next_first = None                                       # Ps at the first step of the later window
+    for position in range(count - 1, -1, -1):
+        w = order[position]
+        start, length = int(starts[w]), int(lengths[w])
+        end = start + length
+        later_start = int(starts[order[position + 1]]) if position + 1 < count else steps
+        if end < steps:
+            value = next_first if (next_first is not None and later_start == end) else None
+            if value is None and next_first is not None:
+                # steady steps between: the later window's backward decay may reach here
+                value = Ps_decayed_at(end)
+            if value is not None and float(np.max(np.abs(value - Ps_inf) / scale)) >= tolerance:
+                backward(np.array([w]), value[None])
+        block = Ps_window[w, :length]
+        lower = int(starts[order[position - 1]] + lengths[order[position - 1]]) if position else 0
+        deviation = block[0] - Ps_inf
+        size = float(np.max(np.abs(deviation) / scale))
+        decay_span = _decay_length(_Squared(power), size, tolerance, start - lower)
+        decay = power.congruence(decay_span, deviation) + Ps_inf if decay_span else np.zeros((0, n, n))
+        full_block = np.concatenate([decay[::-1], block])
+        blocks.append(full_block)
+        index[start - decay_span:end] = rows_used + np.arange(full_block.shape[0])
+        rows_used += full_block.shape[0]
+        next_first = full_block[0]
+        first_step = start - decay_span
+
+        def Ps_decayed_at(k, first_step=first_step, full_block=full_block):  # noqa: E306
+            return full_block[k - first_step] if k >= first_step else Ps_inf
+    table = np.concatenate(blocks)
+    return {"smoothed": smoothed[None], "smoothed_covariance": IndexedCovariance(table, index[None])}
+
+
+class _Squared:
+    """The decay rate of a congruence A^j D A^jT: the square of A's spectral radius."""
+
+    def __init__(self, power: _Power):
+        self.rate = power.rate ** 2
+
+
 # --------------------------------------------------------------------------- interface
 def _prepare(model, measurements, initial_state, initial_covariance, engine):
     models = tuple(model) if isinstance(model, (list, tuple)) else (model,)
@@ -453,7 +948,7 @@ def _prepare(model, measurements, initial_state, initial_covariance, engine):
         if P0.shape[-2:] != (n, n):
             raise OptionError(f"initial_covariance must be ({n}, {n}), got {P0.shape}")
     if engine == "auto":
-        engine = "joseph" if np.isnan(z).any() else "steady"
+        engine = "segmented" if np.isnan(z).any() else "steady"
     if engine == "steady" and np.isnan(z).any():
         raise OptionError("the steady engine needs every channel at every step; the measurements have NaN "
                           "(dropouts or another rate): use engine='joseph' or 'auto'")
@@ -463,21 +958,35 @@ def _prepare(model, measurements, initial_state, initial_covariance, engine):
 def _run(models, z, x0, P0, engine, smooth):
     if engine == "joseph":
         return _joseph_filter(models, z, x0, P0, smooth=smooth)
+    if engine == "segmented":
+        P0 = np.broadcast_to(P0, (z.shape[0], *P0.shape[-2:]))
+        parts = [_segmented_filter(m_, z[i], x0[i], P0[i], smooth=smooth) for i, m_ in enumerate(models)]
+        return _concatenate(parts)
     if all(m_ is models[0] for m_ in models):
         return _steady_filter(models[0], z, x0, smooth=smooth)
     parts = [_steady_filter(m_, z[i:i + 1], x0[i:i + 1], smooth=smooth) for i, m_ in enumerate(models)]
+    return _concatenate(parts)
+
+
+def _concatenate(parts) -> KalmanResult:
     fields = {}
     for name, value in parts[0].__dict__.items():
-        fields[name] = (np.concatenate([getattr(p_, name) for p_ in parts]) if isinstance(value, np.ndarray)
-                        else value)
+        values = [getattr(p_, name) for p_ in parts]
+        if isinstance(value, IndexedCovariance):
+            offsets = np.cumsum([0] + [v.table.shape[0] for v in values[:-1]])
+            fields[name] = IndexedCovariance(np.concatenate([v.table for v in values]),
+                                             np.concatenate([v.index + o for v, o in zip(values, offsets)]))
+        elif isinstance(value, np.ndarray):
+            fields[name] = np.concatenate([np.asarray(v) for v in values])
+        else:
+            fields[name] = value
     return KalmanResult(**fields)
 
 
 def _unbatch(result: KalmanResult, batched: bool) -> KalmanResult:
     if batched:
         return result
-    fields = {name: (value[0] if isinstance(value, np.ndarray) else value)
-              for name, value in result.__dict__.items()}
+    fields = {name: (value[0] if _is_array(value) else value) for name, value in result.__dict__.items()}
     return KalmanResult(**fields)
 
 
@@ -496,7 +1005,7 @@ def kalman_filter(model: LinearGaussianModel, measurements, *, initial_state=Non
     initial_covariance : array_like (n, n), optional
         Prior covariance at the first step; the steady-state P- by default (so that both engines
         start from the same prior). Ignored by the steady engine, which uses P- throughout.
-    engine : {"auto", "steady", "joseph"}
+    engine : {"auto", "steady", "joseph", "segmented"}
 
     Returns
     -------
@@ -521,7 +1030,7 @@ def kalman_smooth(model: LinearGaussianModel, measurements, *, initial_state=Non
         Prior mean of the state at the first step; zeros by default.
     initial_covariance : array_like (n, n), optional
         Prior covariance at the first step; the steady-state P- by default.
-    engine : {"auto", "steady", "joseph"}
+    engine : {"auto", "steady", "joseph", "segmented"}
         Filter engine, as in kalman_filter.
 
     Returns
