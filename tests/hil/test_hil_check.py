@@ -99,10 +99,12 @@ def test_metrics_equal_those_of_the_truth(emulated):
 
 
 def test_cli_writes_the_contract_tables(emulated, tmp_path):
-    _, campaign, prediction_path, _, _ = emulated
+    _, campaign, prediction_path, _, result = emulated
     out = tmp_path / "out"
-    assert main(["check", "hil", str(campaign), "--prediction", str(prediction_path), "-o", str(out),
-                 "--no-figure", "-q"]) == 0
+    status = main(["check", "hil", str(campaign), "--prediction", str(prediction_path), "-o", str(out),
+                   "--no-figure", "-q"])
+    # the tables are written either way; a failed self-check of the state estimator is exit status 1
+    assert status == (1 if result.consistency_failures() else 0)
     metrics_table = pd.read_csv(out / "hil_metrics.csv")
     assert list(metrics_table.columns[:13]) == list(hil.METRIC_COLUMNS)
     assert len(metrics_table) == 12 and metrics_table["passed"].all()

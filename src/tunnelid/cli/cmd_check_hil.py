@@ -38,6 +38,8 @@ def register(parser) -> None:
     parser.add_argument("--max-delay", default="none", help="largest actuator delay, model scale [s] (default unchecked)")
     parser.add_argument("--max-tracking", default="0.2",
                         help="largest tracking RMS over the measured std (default 0.2)")
+    parser.add_argument("--resolution", type=float, default=None,
+                        help="spectral resolution at full scale [Hz] (default: 2 / record length)")
     parser.add_argument("--format", choices=("csv", "parquet"), default="csv", help="table format (default csv)")
     parser.add_argument("--no-figure", action="store_true", help="do not draw the figures")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
@@ -55,7 +57,7 @@ def handle(args) -> int:
                                tracking=_limit(args.max_tracking, "max-tracking"))
     options = hil.HilOptions(dofs=tuple(d.strip() for d in args.dofs.split(",") if d.strip()),
                              time_offset=args.time_offset, tolerances=tolerances,
-                             prediction_map=args.prediction_map)
+                             prediction_map=args.prediction_map, spectral_resolution_hz=args.resolution)
     progress = None
     if not args.quiet and sys.stderr.isatty():
         from tqdm import tqdm
@@ -78,8 +80,17 @@ def handle(args) -> int:
         out.write_json("metadata.json", result.provenance.to_dict())
         for name, figure in figures.items():
             out.save_figure(name, figure)
+    passed = int(table["passed"].sum())
+    failures = result.consistency_failures()
     if not args.quiet:
-        passed = int(table["passed"].sum())
         print(f"{len(result.runs)} hil runs, {passed}/{len(table)} dofs passed (full scale, Froude "
               f"lambda = {result.length_scale:g}) -> {args.output}")
-    return 0
+        checks = 2 * len(table)
+        if failures:
+            listed = ", ".join(f"{run} {check}" for run, check in failures)
+            print(f"state estimator: {len(failures)}/{checks} consistency checks FAILED ({listed}); "
+                  "see quality.csv")
+        else:
+            print(f"state estimator: {checks}/{checks} consistency checks passed (NIS, innovation whiteness)")
+    # 1: the check ran and wrote its tables, but something failed (a dof or the estimator's self-checks)
+    return 1 if passed < len(table) or failures else 0

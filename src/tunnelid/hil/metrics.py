@@ -29,6 +29,9 @@ from scipy import signal as sps
 from tunnelid.errors import IdentificationError, OptionError
 
 __all__ = [
+    "SpectralPeak",
+    "spectral_peak",
+    "default_resolution",
     "Agreement",
     "DelayEstimate",
     "FreeDecay",
@@ -87,6 +90,7 @@ class Spectra:
     psd_measured: np.ndarray
     psd_predicted: np.ndarray
     coherence: np.ndarray
+    resolution_hz: float = math.nan        # sample_rate / segment length (the bins are zero-padded 8x)
 
 
 @dataclass(frozen=True)
@@ -165,9 +169,30 @@ def agreement(measured, predicted) -> Agreement:
 
 
 def _segment_length(n: int, sample_rate: float, resolution_hz: float | None) -> int:
-    if resolution_hz is not None:
-        return int(min(n, max(16, round(sample_rate / resolution_hz))))
-    return int(min(n, max(16, 2 ** int(math.floor(math.log2(max(n // 8, 16)))))))
+    if resolution_hz is None:
+        resolution_hz = default_resolution(n / sample_rate)
+    return int(min(n, max(16, round(sample_rate / resolution_hz))))
+
+
+def default_resolution(duration: float) -> float:
+    """Welch resolution chosen from the record: segments of half the record (three averages with
+    50 % overlap), df = 2 / T, the finest that still averages; the spectra then start at df, which
+    for a 60 s full-scale record is 0.033 Hz (below the wave band, above the slow drift modes:
+    :func:`spectral_peak` flags a peak in the lowest bin). [Hz]
+
+    Parameters
+    ----------
+    duration : float
+        Record length T. [s]
+
+    Returns
+    -------
+    float
+        Frequency resolution 2 / T. [Hz]
+    """
+    if not duration > 0:
+        raise OptionError(f"the record length must be positive, got {duration!r}")
+    return 2.0 / duration
 
 
 def estimate_delay(commanded, measured, *, sample_rate: float, max_delay: float | None = None) -> DelayEstimate:
@@ -309,10 +334,13 @@ def spectra(measured, predicted, *, sample_rate: float, resolution_hz: float | N
     """
     x, y = _finite(measured, "measured"), _finite(predicted, "predicted")
     segment = _segment_length(x.size, sample_rate, resolution_hz)
-    frequency, pxx = sps.welch(x, fs=sample_rate, nperseg=segment, detrend="linear")
-    _, pyy = sps.welch(y, fs=sample_rate, nperseg=segment, detrend="linear")
-    _, coherence = sps.coherence(x, y, fs=sample_rate, nperseg=segment, detrend="linear")
-    return Spectra(frequency=frequency, psd_measured=pxx, psd_predicted=pyy, coherence=coherence)
+    # zero padding to 8x the segment: the same resolution, interpolated bins for the peak search
+    nfft = 8 * segment
+    frequency, pxx = sps.welch(x, fs=sample_rate, nperseg=segment, nfft=nfft, detrend="linear")
+    _, pyy = sps.welch(y, fs=sample_rate, nperseg=segment, nfft=nfft, detrend="linear")
+    _, coherence = sps.coherence(x, y, fs=sample_rate, nperseg=segment, nfft=nfft, detrend="linear")
+    return Spectra(frequency=frequency, psd_measured=pxx, psd_predicted=pyy, coherence=coherence,
+                   resolution_hz=sample_rate / segment)
 
 
 def peak_frequency(frequency, psd) -> float:
@@ -339,6 +367,50 @@ def peak_frequency(frequency, psd) -> float:
         if denominator < 0:
             return float(f[index] + 0.5 * (a - c) / denominator * (f[1] - f[0]))
     return float(f[index])
+
+
+@dataclass(frozen=True)
+class SpectralPeak:
+    """A spectral peak: frequency [Hz] and a flag ("" when resolved; "lowest_bin": the largest
+    density is in the lowest resolved frequencies, the true peak may lie below; "highest_bin":
+    at the Nyquist end)."""
+
+    frequency_hz: float
+    flag: str
+
+
+def spectral_peak(frequency, psd, *, resolution_hz: float) -> SpectralPeak:
+    """Peak of a (zero-padded) spectrum, refined by a parabola through the log density of the
+    neighbouring bins, and flagged when it sits at an edge of what the resolution can show.
+
+    Parameters
+    ----------
+    frequency : array_like, shape (nf,)
+        Equally spaced frequencies from 0 Hz (possibly finer than the resolution). [Hz]
+    psd : array_like, shape (nf,)
+        Spectral density at ``frequency``.
+    resolution_hz : float
+        The spectrum's true resolution (sample rate / segment length). [Hz]
+
+    Returns
+    -------
+    SpectralPeak
+        Peak frequency [Hz] and flag ("", "lowest_bin" or "highest_bin").
+    """
+    f, p = np.asarray(frequency, dtype=float), np.asarray(psd, dtype=float)
+    index = int(np.argmax(p[1:])) + 1
+    peak = float(f[index])
+    if 1 < index < p.size - 1 and np.all(p[index - 1:index + 2] > 0):
+        a, b, c = np.log(p[index - 1:index + 2])
+        denominator = a - 2 * b + c
+        if denominator < 0:
+            peak = float(f[index] + 0.5 * (a - c) / denominator * (f[1] - f[0]))
+    flag = ""
+    if peak < 1.5 * resolution_hz:
+        flag = "lowest_bin"
+    elif peak > f[-1] - resolution_hz:
+        flag = "highest_bin"
+    return SpectralPeak(frequency_hz=peak, flag=flag)
 
 
 def free_decay(time, values, *, settle_fraction: float = 0.02) -> FreeDecay:

@@ -8,10 +8,28 @@ filter and RTS smoother (:mod:`tunnelid.ident.kalman`), all dofs in one batch. M
 - encoder noise from the third differences of consecutive valid samples, sigma² = var(d³x) / 20
   (the signal's third difference is negligible at HIL sampling rates), robust (MAD) estimate;
 - accelerometer noise likewise from the third differences of its valid samples, var(d³a) / 20;
-- the jerk density q by maximum likelihood on a log grid (two-decade steps, then half and quarter
-  decades around the best), the likelihood of all dofs evaluated as one batch;
+- the jerk density q and a correction factor of the accelerometer noise (the difference estimate
+  also counts the roughness of the acceleration itself, which the white-jerk model treats as
+  process noise) by maximum likelihood on log grids (q in two-decade steps, then q in half decades
+  with the accelerometer factor in 0.35-1.4, then quarter steps of both), the likelihood of all
+  dofs evaluated as one batch;
 - the bias as a slow random walk allowed to drift by a tenth of the accelerometer noise over the
   record, q_b = (0.1 sigma_a)² / T.
+
+Accelerometers mounted on the platform (``gravity=True``: raw sensors) read specific force along
+the platform's tilting axes at their own position r = (r_x, r_y, r_z) from the reference point.
+Linearised (small angles, centripetal terms omitted):
+
+    acc_surge = a_x + r_z alpha_pitch - r_y alpha_yaw - g theta_pitch
+    acc_sway  = a_y + r_x alpha_yaw - r_z alpha_roll + g phi_roll
+    acc_heave = a_z + r_y alpha_roll - r_x alpha_pitch + g
+
+(specific force f = a - g_vec, g_vec = (0, 0, -g), projected on the rotated axes; lever arm
+alpha x r). Any such coupling makes the coupled dofs one joint state-space model (block-diagonal
+dynamics, the coupling in H): the rotations are first tuned on their own, the translations on
+their accelerometers corrected with those rotations, then all are smoothed together.
+With ``gravity=False`` the rig already subtracted gravity; the lever-arm terms apply whenever a
+position is given.
 
 Model scale in, model scale out (SI); scaling to full scale is the caller's business.
 """
@@ -24,10 +42,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from tunnelid.errors import DataError, OptionError
-from tunnelid.ident.kalman import KalmanResult, innovation_diagnostics, kalman_filter, kalman_smooth
+from scipy import linalg
+
+from tunnelid.ident.kalman import (KalmanResult, LinearGaussianModel, innovation_diagnostics, kalman_filter,
+                                   kalman_smooth)
 from tunnelid.ident.kinematic_models import kinematic_model
 
-__all__ = ["DofStates", "estimate_platform_states", "difference_noise"]
+__all__ = ["DofStates", "estimate_platform_states", "difference_noise", "accelerometer_coupling"]
 
 _MAD_TO_SIGMA = 1.4826
 
@@ -98,8 +119,119 @@ def _models(dt, q, encoder_noise, accelerometer_noise, bias_density):
                            acceleration_noise=accelerometer_noise, bias_density=bias_density)
 
 
+#: Rows of the accelerometer coupling: translation -> [(rotation, state, coefficient function)];
+#: state 0 is the rotation angle, 2 its angular acceleration (see the module docstring).
+_STATE_ANGLE, _STATE_ACCELERATION = 0, 2
+_ROTATIONS = ("roll", "pitch", "yaw")
+_GRAVITY_OFFSET = {"heave": 1.0}
+
+
+def accelerometer_coupling(*, gravity: bool, position=None, g: float = 9.80665) -> dict:
+    """Coefficients of the rotation states in each translational accelerometer's reading.
+
+    Parameters
+    ----------
+    gravity : bool
+        The sensors include gravity (raw): a tilt shows as -g theta (surge) and +g phi (sway).
+    position : sequence of 3 float, optional
+        Sensor position relative to the reference point [m]: lever arm alpha x r.
+    g : float
+        Gravitational acceleration. [m/s^2]
+
+    Returns
+    -------
+    dict
+        translation -> list of (rotation dof, state index, coefficient), state 0 the angle, 2 the
+        angular acceleration; and ``"offset"`` -> {translation: constant reading} (heave: +g).
+    """
+    rx, ry, rz = (0.0, 0.0, 0.0) if position is None else (float(v) for v in position)
+    rows = {"surge": [("pitch", _STATE_ACCELERATION, rz), ("yaw", _STATE_ACCELERATION, -ry)],
+            "sway": [("yaw", _STATE_ACCELERATION, rx), ("roll", _STATE_ACCELERATION, -rz)],
+            "heave": [("roll", _STATE_ACCELERATION, ry), ("pitch", _STATE_ACCELERATION, -rx)]}
+    if gravity:
+        rows["surge"].append(("pitch", _STATE_ANGLE, -g))
+        rows["sway"].append(("roll", _STATE_ANGLE, g))
+    coupling = {dof: [term for term in terms if term[2] != 0.0] for dof, terms in rows.items()}
+    coupling = {dof: terms for dof, terms in coupling.items() if terms}
+    coupling["offset"] = {"heave": g} if gravity else {}
+    return coupling
+
+
+def _setup(dof, encoder, acc, dt, duration, floor):
+    sigma_p = max(difference_noise(encoder, 3), floor)
+    entry = {"dof": dof, "encoder": encoder, "sigma_p": sigma_p, "sigma_a": None, "qb": None, "acc": acc}
+    columns = [encoder]
+    valid = encoder[~np.isnan(encoder)]
+    if acc is not None:
+        sigma_a = max(difference_noise(acc, 3), 1e-12)
+        entry.update(sigma_a=sigma_a, qb=(0.1 * sigma_a) ** 2 / duration)
+        columns.append(acc)
+    entry["z"] = np.column_stack(columns)
+    acc_valid = acc[~np.isnan(acc)] if acc is not None else None
+    velocity_scale = float(np.std(np.diff(valid))) / dt + sigma_p
+    acc_scale = float(np.std(acc_valid)) if acc is not None else velocity_scale / dt
+    entry["q0"] = max(acc_scale**2 / dt, 1e-30)
+    x0 = [valid[0], 0.0, 0.0] + ([float(np.mean(acc_valid))] if acc is not None else [])
+    P0 = [(10 * sigma_p) ** 2 + np.var(valid) * 1e-2, (10 * velocity_scale) ** 2, (10 * acc_scale) ** 2]
+    if acc is not None:
+        P0.append(float(np.var(acc_valid)) + sigma_a**2 + (0.1 * acc_scale) ** 2)
+    entry["x0"], entry["P0"] = np.array(x0), np.diag(P0)
+    return entry
+
+
+def _tune(setup, dt, part):
+    """Maximum likelihood of (q, accelerometer noise factor) per dof, all dofs in one batch per grid."""
+    best = {e["dof"]: (e["q0"], 1.0) for e in setup}
+    grids = ((10.0 ** np.arange(-14.0, 1.0, 2.0), (1.0,)),
+             (10.0 ** np.array([-1.0, -0.5, 0.0, 0.5, 1.0]), (0.35, 0.5, 0.7, 1.0, 1.4)),
+             (10.0 ** np.array([-0.25, 0.0, 0.25]), (0.85, 1.0, 1.18)))
+    for q_grid, r_grid in grids:
+        models, z, x0, P0, index = [], [], [], [], []
+        for e in setup:
+            q_centre, r_centre = best[e["dof"]]
+            for q_factor in q_grid:
+                for r_factor in (r_grid if e["sigma_a"] is not None else (1.0,)):
+                    q, r = q_centre * q_factor, r_centre * r_factor
+                    sigma_a = e["sigma_a"] * r if e["sigma_a"] is not None else None
+                    models.append(_models(dt, q, e["sigma_p"], sigma_a, e["qb"]))
+                    z.append(e["z"][part])
+                    x0.append(e["x0"])
+                    P0.append(e["P0"])
+                    index.append((e["dof"], q, r))
+        x0_part = np.array(x0)
+        x0_part[:, 0] = [np.nanmedian(e_z[:20, 0]) if np.isfinite(e_z[:20, 0]).any() else 0.0 for e_z in z]
+        fit = kalman_filter(models, np.stack(z), initial_state=x0_part, initial_covariance=np.stack(P0),
+                            engine="joseph")
+        scores = {}
+        for (dof, q, r), ll in zip(index, fit.log_likelihood):
+            if dof not in scores or ll > scores[dof][2]:
+                scores[dof] = (q, r, ll)
+        best = {dof: (value[0], value[1]) for dof, value in scores.items()}
+    return best
+
+
+def _joint_model(models: list, dofs: list, coupling: dict):
+    """Block-diagonal joint model of several dofs with the accelerometer coupling in H."""
+    F = linalg.block_diag(*[m.F for m in models])
+    Q = linalg.block_diag(*[m.Q for m in models])
+    R = linalg.block_diag(*[m.R for m in models])
+    H = linalg.block_diag(*[m.H for m in models])
+    state_offset = np.cumsum([0] + [m.n_states for m in models])
+    row_offset = np.cumsum([0] + [m.n_measurements for m in models])
+    position = {dof: i for i, dof in enumerate(dofs)}
+    for dof in dofs:
+        i = position[dof]
+        if dof not in coupling or models[i].n_measurements < 2:
+            continue
+        row = row_offset[i] + 1
+        for rotation, state, coefficient in coupling[dof]:
+            H[row, state_offset[position[rotation]] + state] += coefficient
+    return LinearGaussianModel(F=F, H=H, Q=Q, R=R), state_offset, row_offset
+
+
 def estimate_platform_states(*, time, encoders: dict, accelerometers: dict | None = None,
-                             tuning_steps: int = 3000, min_noise: dict | None = None) -> dict:
+                             tuning_steps: int = 3000, min_noise: dict | None = None, gravity: bool = False,
+                             accelerometer_position=None, g: float = 9.80665) -> dict:
     """Smoothed position, velocity and acceleration of every dof given.
 
     Parameters
@@ -115,6 +247,12 @@ def estimate_platform_states(*, time, encoders: dict, accelerometers: dict | Non
         Samples (from the middle of the record) used for the likelihood grid.
     min_noise : dict, optional
         Lower bound of the encoder noise per dof (e.g. the encoder resolution); default 1e-12.
+    gravity : bool
+        The translational accelerometers include gravity (raw sensors on the tilting platform).
+    accelerometer_position : sequence of 3 float, optional
+        Accelerometer position relative to the reference point [m] (lever arm).
+    g : float
+        Gravitational acceleration at the rig. [m/s²]
 
     Returns
     -------
@@ -128,86 +266,115 @@ def estimate_platform_states(*, time, encoders: dict, accelerometers: dict | Non
     if np.max(np.abs(steps - dt)) > 1e-6 * dt + 1e-9:
         raise DataError("the HIL record is not uniformly sampled (the state estimator needs one rate)")
     accelerometers = accelerometers or {}
-    groups: dict[bool, list[str]] = {True: [], False: []}
     for dof, values in encoders.items():
         if np.asarray(values).shape != t.shape:
             raise OptionError(f"encoder of {dof} has {np.size(values)} samples, time has {t.size}")
-        groups[dof in accelerometers].append(dof)
-    results = {}
+    coupling = accelerometer_coupling(gravity=gravity, position=accelerometer_position, g=g)
+    offsets = coupling.pop("offset")
+    coupled = {dof: terms for dof, terms in coupling.items() if dof in accelerometers and dof in encoders}
+    for dof, terms in coupled.items():
+        for rotation, _, _ in terms:
+            if rotation not in encoders:
+                raise OptionError(f"the {dof} accelerometer reads the {rotation} "
+                                  f"({'tilt' if gravity else 'angular acceleration'}): estimate {rotation} too")
     duration = t[-1] - t[0]
-    for with_acc, dofs in groups.items():
-        if not dofs:
-            continue
-        setup = []
-        for dof in dofs:
-            encoder = np.asarray(encoders[dof], dtype=float)
-            floor = (min_noise or {}).get(dof, 1e-12)
-            sigma_p = max(difference_noise(encoder, 3), floor)
-            entry = {"dof": dof, "encoder": encoder, "sigma_p": sigma_p, "sigma_a": None, "qb": None}
-            columns = [encoder]
-            if with_acc:
-                acc = np.asarray(accelerometers[dof], dtype=float)
-                sigma_a = max(difference_noise(acc, 3), 1e-12)
-                entry.update(acc=acc, sigma_a=sigma_a, qb=(0.1 * sigma_a) ** 2 / duration)
-                columns.append(acc)
-            entry["z"] = np.column_stack(columns)
-            valid = encoder[~np.isnan(encoder)]
-            acc_valid = entry["acc"][~np.isnan(entry["acc"])] if with_acc else None
-            velocity_scale = float(np.std(np.diff(valid))) / dt + sigma_p
-            acc_scale = float(np.std(acc_valid)) if with_acc else velocity_scale / dt
-            entry["q0"] = max(acc_scale**2 / dt, 1e-30)
-            x0 = [valid[0], 0.0, 0.0] + ([0.0] if with_acc else [])
-            P0 = [(10 * sigma_p) ** 2 + np.var(valid) * 1e-2, (10 * velocity_scale) ** 2, (10 * acc_scale) ** 2]
-            if with_acc:
-                P0.append(float(np.mean(acc_valid**2)) + sigma_a**2)
-            entry["x0"], entry["P0"] = np.array(x0), np.diag(P0)
-            setup.append(entry)
-        # maximum likelihood of q: decade grid, then quarter decades around the best
-        start = max(0, t.size // 2 - tuning_steps // 2)
-        part = slice(start, min(t.size, start + tuning_steps))
-        best = {e["dof"]: None for e in setup}
-        for grid in (10.0 ** np.arange(-14.0, 1.0, 2.0), 10.0 ** np.array([-1.0, -0.5, 0.0, 0.5, 1.0]),
-                     10.0 ** np.array([-0.25, 0.0, 0.25])):
-            models, z, x0, P0, index = [], [], [], [], []
-            for e in setup:
-                centre = e["q0"] if best[e["dof"]] is None else best[e["dof"]]
-                for factor in grid:
-                    models.append(_models(dt, centre * factor, e["sigma_p"], e["sigma_a"], e["qb"]))
-                    z.append(e["z"][part])
-                    x0.append(e["x0"])
-                    P0.append(e["P0"])
-                    index.append((e["dof"], centre * factor))
-            x0_part = np.array(x0)
-            x0_part[:, 0] = [np.nanmedian(e_z[:20, 0]) if np.isfinite(e_z[:20, 0]).any() else 0.0 for e_z in z]
-            fit = kalman_filter(models, np.stack(z), initial_state=x0_part, initial_covariance=np.stack(P0),
-                                engine="joseph")
-            scores = {}
-            for (dof, q), ll in zip(index, fit.log_likelihood):
-                if dof not in scores or ll > scores[dof][1]:
-                    scores[dof] = (q, ll)
-            best = {dof: scores[dof][0] for dof in scores}
-        models = [_models(dt, best[e["dof"]], e["sigma_p"], e["sigma_a"], e["qb"]) for e in setup]
-        smooth = kalman_smooth(models, np.stack([e["z"] for e in setup]),
-                               initial_state=np.stack([e["x0"] for e in setup]),
-                               initial_covariance=np.stack([e["P0"] for e in setup]), engine="joseph")
-        for b, e in enumerate(setup):
-            one = _single(smooth, b)
-            diagnostics = innovation_diagnostics(one, skip=min(200, t.size // 10))
-            results[e["dof"]] = DofStates(
-                position=smooth.smoothed[b, :, 0], velocity=smooth.smoothed[b, :, 1],
-                acceleration=smooth.smoothed[b, :, 2],
-                position_std=np.sqrt(smooth.smoothed_covariance[b, :, 0, 0]),
-                velocity_std=np.sqrt(smooth.smoothed_covariance[b, :, 1, 1]),
-                accelerometer_bias=float(smooth.smoothed[b, -1, 3]) if with_acc else None,
-                encoder_noise=e["sigma_p"], accelerometer_noise=e["sigma_a"], jerk_density=float(best[e["dof"]]),
-                mean_nis=diagnostics.mean_nis, nis_bounds=diagnostics.nis_bounds,
-                ljung_box_p_min=float(np.nanmin(diagnostics.ljung_box_p)),
-                encoder_missing_fraction=float(np.isnan(e["encoder"]).mean()),
-                accelerometer_missing_fraction=float(np.isnan(e["acc"]).mean()) if with_acc else 1.0,
-            )
+    start = max(0, t.size // 2 - tuning_steps // 2)
+    part = slice(start, min(t.size, start + tuning_steps))
+    setup = {}
+    for dof in encoders:
+        acc = np.asarray(accelerometers[dof], dtype=float) - offsets.get(dof, 0.0) if dof in accelerometers else None
+        setup[dof] = _setup(dof, np.asarray(encoders[dof], dtype=float), acc, dt, duration,
+                            (min_noise or {}).get(dof, 1e-12))
+    # stage 1: every dof whose accelerometer does not read another dof
+    first = [setup[d] for d in setup if d not in coupled]
+    best = _tune(first, dt, part) if first else {}
+    results_first = _smooth_batch(first, best, dt) if first else {}
+    # stage 2: the coupled translations, their accelerometers corrected with the rotations' estimates
+    if coupled:
+        corrected = []
+        for dof in coupled:
+            e = dict(setup[dof])
+            correction = np.zeros(t.size)
+            for rotation, state, coefficient in coupled[dof]:
+                correction += coefficient * results_first[rotation][1][:, state]
+            e["z"] = e["z"].copy()
+            e["z"][:, 1] = e["acc"] - correction
+            corrected.append(e)
+        best.update(_tune(corrected, dt, part))
+    dofs = list(setup)
+    models = [_models(dt, best[d][0], setup[d]["sigma_p"],
+                      setup[d]["sigma_a"] * best[d][1] if setup[d]["sigma_a"] is not None else None,
+                      setup[d]["qb"]) for d in dofs]
+    if not coupled:
+        smooth = kalman_smooth(models, np.stack([setup[d]["z"] for d in dofs]),
+                               initial_state=np.stack([setup[d]["x0"] for d in dofs]),
+                               initial_covariance=np.stack([setup[d]["P0"] for d in dofs]), engine="joseph")
+        per_dof = {d: (_single(smooth, b), models[b], slice(0, models[b].n_states),
+                       slice(0, models[b].n_measurements)) for b, d in enumerate(dofs)}
+    else:
+        joint, state_offset, row_offset = _joint_model(models, dofs, coupled)
+        smooth = kalman_smooth(joint, np.column_stack([setup[d]["z"] for d in dofs]),
+                               initial_state=np.concatenate([setup[d]["x0"] for d in dofs]),
+                               initial_covariance=linalg.block_diag(*[setup[d]["P0"] for d in dofs]),
+                               engine="joseph")
+        per_dof = {d: (smooth, joint, slice(state_offset[b], state_offset[b + 1]),
+                       slice(row_offset[b], row_offset[b + 1])) for b, d in enumerate(dofs)}
+    results = {}
+    skip = min(200, t.size // 10)
+    for d in dofs:
+        result, model, states, rows = per_dof[d]
+        e = setup[d]
+        diagnostics = _dof_diagnostics(result, model, rows, skip)
+        x = result.smoothed[:, states]
+        cov = result.smoothed_covariance
+        i0 = states.start
+        with_acc = e["sigma_a"] is not None
+        results[d] = DofStates(
+            position=x[:, 0], velocity=x[:, 1], acceleration=x[:, 2],
+            position_std=np.sqrt(np.asarray(cov[:, i0, i0])), velocity_std=np.sqrt(np.asarray(cov[:, i0 + 1, i0 + 1])),
+            accelerometer_bias=float(x[-1, 3]) if with_acc else None,
+            encoder_noise=e["sigma_p"], accelerometer_noise=e["sigma_a"] * best[d][1] if with_acc else None,
+            jerk_density=float(best[d][0]),
+            mean_nis=diagnostics.mean_nis, nis_bounds=diagnostics.nis_bounds,
+            ljung_box_p_min=float(np.nanmin(diagnostics.ljung_box_p)),
+            encoder_missing_fraction=float(np.isnan(e["encoder"]).mean()),
+            accelerometer_missing_fraction=float(np.isnan(e["acc"]).mean()) if with_acc else 1.0,
+        )
     return results
 
 
+def _smooth_batch(setup, best, dt):
+    """Smoothed states (N, n) of independent dofs, keyed by dof: (DofStates-less) (model, states)."""
+    models = [_models(dt, best[e["dof"]][0], e["sigma_p"],
+                      e["sigma_a"] * best[e["dof"]][1] if e["sigma_a"] is not None else None, e["qb"]) for e in setup]
+    smooth = kalman_smooth(models, np.stack([e["z"] for e in setup]), initial_state=np.stack([e["x0"] for e in setup]),
+                           initial_covariance=np.stack([e["P0"] for e in setup]), engine="joseph")
+    return {e["dof"]: (models[b], smooth.smoothed[b]) for b, e in enumerate(setup)}
+
+
+def _dof_diagnostics(result: KalmanResult, model: LinearGaussianModel, rows: slice, skip: int):
+    """NIS and whiteness of one dof's channels: the marginal innovation covariance of those rows."""
+    if rows.start == 0 and rows.stop == model.n_measurements:
+        return innovation_diagnostics(result, skip=skip)
+    nu = np.asarray(result.innovations)[:, rows]
+    present = ~np.isnan(nu)
+    H = model.H[rows]
+    R = model.R[rows, rows]
+    Pp = np.asarray(result.predicted_covariance)
+    S = np.einsum("ij,kjl,ml->kim", H, Pp, H) + R
+    both = present[:, :, None] & present[:, None, :]
+    S_masked = np.where(both, S, 0.0) + np.eye(H.shape[0])[None] * ~present[:, :, None]
+    filled = np.where(present, nu, 0.0)
+    nis = np.einsum("ki,kij,kj->k", filled, np.linalg.inv(S_masked), filled)
+    channels = present.sum(axis=1)
+    sub = KalmanResult(filtered=result.filtered, filtered_covariance=result.filtered_covariance,
+                       predicted=result.predicted, predicted_covariance=result.predicted_covariance,
+                       innovations=nu, innovation_variance=np.asarray(result.innovation_variance)[:, rows],
+                       nis=np.where(channels > 0, nis, np.nan), channels_present=channels, engine=result.engine,
+                       log_likelihood=result.log_likelihood)
+    return innovation_diagnostics(sub, skip=skip)
+
+
 def _single(result: KalmanResult, b: int) -> KalmanResult:
-    fields = {name: (value[b] if isinstance(value, np.ndarray) else value) for name, value in result.__dict__.items()}
+    fields = {name: (value[b] if hasattr(value, "shape") else value) for name, value in result.__dict__.items()}
     return KalmanResult(**fields)

@@ -37,7 +37,8 @@ METRIC_COLUMNS = ("run_id", "dof", "mean_measured", "mean_predicted", "std_measu
                   "tracking_rms", "passed")
 #: Extension columns of hil_metrics.csv (docs/hil.md).
 EXTRA_METRIC_COLUMNS = ("delay_se_model_s", "actuator_gain", "tracking_ratio", "decay_frequency_measured_hz",
-                        "decay_damping_measured", "decay_frequency_predicted_hz", "decay_damping_predicted")
+                        "decay_damping_measured", "decay_frequency_predicted_hz", "decay_damping_predicted",
+                        "spectral_resolution_hz", "peak_flag_measured", "peak_flag_predicted")
 STATE_COLUMNS = ("run_id", "time_s", "dof", "position", "velocity", "acceleration")
 
 
@@ -55,14 +56,20 @@ class HilOptions:
     tolerances : HilTolerances
     prediction_map : str or None
         ``signal=column:unit`` pairs for CSV (or renamed OpenFAST) predictions.
+    spectral_resolution_hz : float or None
+        Welch resolution at full scale (None: 2 / record length, :func:`tunnelid.hil.metrics.default_resolution`).
     """
 
     dofs: tuple = DOFS
     time_offset: float = 0.0
     tolerances: metrics.HilTolerances = field(default_factory=metrics.HilTolerances)
     prediction_map: str | None = None
+    spectral_resolution_hz: float | None = None
 
     def __post_init__(self):
+        r = self.spectral_resolution_hz
+        if r is not None and (isinstance(r, bool) or not isinstance(r, (int, float)) or not math.isfinite(r) or r <= 0):
+            raise OptionError(f"the spectral resolution must be a positive frequency in Hz, got {r!r}")
         bad = [d for d in self.dofs if d not in DOFS]
         if bad or not self.dofs:
             raise OptionError(f"dofs must be some of {', '.join(DOFS)}, got {', '.join(map(str, self.dofs))}")
@@ -107,6 +114,18 @@ class HilCheckResult(QualityReport):
         rows = [row for r in self.runs for row in r.metrics]
         return pd.DataFrame(rows, columns=list(METRIC_COLUMNS + EXTRA_METRIC_COLUMNS))
 
+    def consistency_failures(self) -> tuple:
+        """The state estimator's failed self-checks: (run_id, check) of every NIS or whiteness finding
+        at warning level (mean NIS outside its 95 % region, Ljung-Box p < 0.01).
+
+        Returns
+        -------
+        tuple of (str, str)
+            (run_id, check), e.g. ("HIL01", "whiteness_surge").
+        """
+        return tuple((f.run_id, f.check) for f in self.findings
+                     if f.severity == "warning" and f.check.startswith(("nis_", "whiteness_")))
+
     def states_frame(self) -> pd.DataFrame:
         """hil_states.csv: smoothed full-scale states, one row per run, time and dof.
 
@@ -137,6 +156,45 @@ def length_scale_of(campaign: Campaign) -> float:
     return float(value)
 
 
+def accelerometers_of(campaign: Campaign) -> tuple:
+    """``[accelerometers]``: (gravity included, sensor position [m] or None); required when the
+    channel map has accelerometers (a CampaignError naming the key otherwise).
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign (its campaign.toml settings).
+
+    Returns
+    -------
+    tuple
+        (gravity: bool, position: tuple of 3 float or None).
+    """
+    table = campaign.settings.get("accelerometers")
+    if table is None:
+        raise CampaignError('the channel map has accelerometers (acc_*) but campaign.toml has no [accelerometers] '
+                            'table: say gravity = "included" (raw sensors on the tilting platform) or "removed"',
+                            file="campaign.toml")
+    if not isinstance(table, dict):
+        raise CampaignError("[accelerometers] must be a table", file="campaign.toml")
+    unknown = sorted(set(table) - {"gravity", "position_m"})
+    if unknown:
+        raise CampaignError(f"[accelerometers] has unknown keys {', '.join(unknown)} (known: gravity, position_m)",
+                            file="campaign.toml")
+    gravity = table.get("gravity")
+    if gravity not in ("included", "removed"):
+        raise CampaignError(f'[accelerometers] gravity must be "included" or "removed", got {gravity!r}',
+                            file="campaign.toml")
+    position = table.get("position_m")
+    if position is not None:
+        if not isinstance(position, list) or len(position) != 3 or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in position):
+            raise CampaignError(f"[accelerometers] position_m must be three numbers [x, y, z] in m, got {position!r}",
+                                file="campaign.toml")
+        position = tuple(float(v) for v in position)
+    return gravity == "included", position
+
+
 def _interpolate_prediction(prediction: Prediction, name: str, time_full: np.ndarray) -> np.ndarray:
     spline = interpolate.CubicSpline(prediction.time, prediction.signals[name], extrapolate=False)
     return spline(time_full)
@@ -156,8 +214,10 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
                         f"{prediction.time[-1]:.4g} s: no common time span", file=str(loaded.path), run=info.run_id)
     encoders = {d: data[d].to_numpy() for d in options.dofs}
     accelerometers = {d: data[f"acc_{d}"].to_numpy() for d in options.dofs if f"acc_{d}" in data.columns}
+    gravity, position = accelerometers_of(campaign) if accelerometers else (False, None)
     try:
-        states = estimate_platform_states(time=time_model, encoders=encoders, accelerometers=accelerometers)
+        states = estimate_platform_states(time=time_model, encoders=encoders, accelerometers=accelerometers,
+                                          gravity=gravity, accelerometer_position=position)
     except DataError as error:
         raise DataError(str(error), file=str(loaded.path), run=info.run_id) from None
     fs_model = loaded.sample_rate_hz
@@ -195,7 +255,22 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
         predicted[dof] = _interpolate_prediction(prediction, dof, time_full)
         agreement = metrics.agreement(measured_span, prediction_span)
         fs_full = to_full_scale(fs_model, "frequency", length_scale=scale)
-        spectra = metrics.spectra(measured_span, prediction_span, sample_rate=fs_full)
+        duration_full = measured_span.size / fs_full
+        if options.spectral_resolution_hz is not None and options.spectral_resolution_hz * duration_full < 1:
+            raise OptionError(f"--resolution {options.spectral_resolution_hz:g} Hz is finer than the run's common "
+                              f"span allows (1 / {duration_full:.4g} s = {1 / duration_full:.4g} Hz, full scale)")
+        spectra = metrics.spectra(measured_span, prediction_span, sample_rate=fs_full,
+                                  resolution_hz=options.spectral_resolution_hz)
+        peak_measured = metrics.spectral_peak(spectra.frequency, spectra.psd_measured,
+                                              resolution_hz=spectra.resolution_hz)
+        peak_predicted = metrics.spectral_peak(spectra.frequency, spectra.psd_predicted,
+                                               resolution_hz=spectra.resolution_hz)
+        for label, peak in (("measured", peak_measured), ("predicted", peak_predicted)):
+            if peak.flag:
+                finding(f"spectral_peak_{label}_{dof}", peak.frequency_hz, spectra.resolution_hz,
+                        f"the {label} spectrum peaks in its {peak.flag.replace('_', ' ')} (resolution "
+                        f"{spectra.resolution_hz:.3g} Hz, full scale): the true peak is not resolved by this record",
+                        True)
         spectra_by_dof[dof] = spectra
         tracking_ratio = tracking / agreement.std_measured if agreement.std_measured > 0 else math.nan
         has_command = dof in commanded
@@ -218,10 +293,12 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
             "run_id": info.run_id, "dof": dof, "mean_measured": agreement.mean_measured,
             "mean_predicted": agreement.mean_predicted, "std_measured": agreement.std_measured,
             "std_predicted": agreement.std_predicted, "nrmse": agreement.nrmse, "correlation": agreement.correlation,
-            "peak_frequency_measured_hz": metrics.peak_frequency(spectra.frequency, spectra.psd_measured),
-            "peak_frequency_predicted_hz": metrics.peak_frequency(spectra.frequency, spectra.psd_predicted),
+            "peak_frequency_measured_hz": peak_measured.frequency_hz,
+            "peak_frequency_predicted_hz": peak_predicted.frequency_hz,
             "delay_model_s": delay, "tracking_rms": tracking, "passed": passed,
             "delay_se_model_s": delay_se, "actuator_gain": gain, "tracking_ratio": tracking_ratio, **decay,
+            "spectral_resolution_hz": spectra.resolution_hz, "peak_flag_measured": peak_measured.flag,
+            "peak_flag_predicted": peak_predicted.flag,
         })
         low, high = s.nis_bounds
         finding(f"nis_{dof}", s.mean_nis, high, f"mean NIS (95 % region {low:.3g}-{high:.3g})",
@@ -284,6 +361,7 @@ def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=No
                "masks, accelerometer bias state, ML jerk density), least-squares sub-sample actuator delay, "
                "Froude scaling to full scale, NRMSE/correlation/Welch spectra against the prediction",
         options={"dofs": list(options.dofs), "time_offset": options.time_offset,
+                 "spectral_resolution_hz": options.spectral_resolution_hz,
                  "tolerances": {k: getattr(options.tolerances, k) for k in options.tolerances.__dataclass_fields__},
                  "prediction_map": options.prediction_map},
         inputs=describe_inputs(inputs, root=campaign.root) + tuple(prediction_inputs),

@@ -77,6 +77,17 @@ class HilCampaignSpec:
     dropout_duration : float
         Length of each dropout, model scale. [s]
     seed : int
+    prediction_bandwidth_hz : float or None
+        The prediction is low-passed (zero phase, 4th-order Butterworth) at this full-scale frequency
+        before it is differentiated: an OpenFAST ``.outb`` stores int16-quantised channels, whose
+        second derivative is blue noise (about 0.01 m/s² for the OC4 surge at 20 Hz output) that no
+        platform moves with. None: as recorded.
+    accelerometer_gravity : bool
+        The translational accelerometers are raw sensors on the tilting platform: they read
+        a_x - g sin(theta), a_y + g sin(phi), a_z + g cos(phi) cos(theta) (written into
+        campaign.toml as ``[accelerometers] gravity = "included"``, else ``"removed"``).
+    accelerometer_position_m : tuple of 3 float
+        Sensor position relative to the reference point, model scale (lever arm alpha x r). [m]
     """
 
     runs: tuple
@@ -93,6 +104,9 @@ class HilCampaignSpec:
     dropouts: int = 2
     dropout_duration: float = 0.25
     seed: int = 0
+    prediction_bandwidth_hz: float | None = 1.0
+    accelerometer_gravity: bool = False
+    accelerometer_position_m: tuple = (0.0, 0.0, 0.0)
 
 
 def _gain(spec: HilCampaignSpec, dof: str) -> float:
@@ -104,8 +118,13 @@ def _commands(spec: HilCampaignSpec, run: HilRunSpec, rng) -> dict:
     p = run.prediction
     dt = float(np.median(np.diff(p.time)))
     splines = {}
+    smooth = None
+    if spec.prediction_bandwidth_hz is not None and spec.prediction_bandwidth_hz < 0.45 / dt:
+        smooth = sps.butter(4, spec.prediction_bandwidth_hz * 2 * dt, output="sos")
     for dof in DOFS:
         values = np.asarray(p.signals[dof], dtype=float)
+        if smooth is not None:
+            values = sps.sosfiltfilt(smooth, values)
         std = float(np.std(values))
         if spec.model_error > 0 and std > 0:
             frequency, psd = sps.welch(values - values.mean(), fs=1 / dt, nperseg=min(values.size, 256))
@@ -147,10 +166,32 @@ def _run_arrays(spec: HilCampaignSpec, run: HilRunSpec, index: int):
                 start = int(rng.integers(width, max(width + 1, n - 2 * width)))
                 record[start:start + width] = np.nan
         signals[dof], signals[f"acc_{dof}"] = encoder, accelerometer
+        truth[dof]["accelerometer_noise_free"] = acceleration / scale[2] + bias
+    _mount_accelerometers(spec, signals, truth)
     if "wave_elevation" in run.prediction.signals:
         wave = interpolate.CubicSpline(run.prediction.time, run.prediction.signals["wave_elevation"])
         signals["wave_elevation"] = wave(t_full) / spec.length_scale
     return signals, truth
+
+
+def _mount_accelerometers(spec: HilCampaignSpec, signals: dict, truth: dict) -> None:
+    """Add gravity (tilt) and the lever arm to the translational accelerometers (model scale, SI)."""
+    g = 9.80665
+    rx, ry, rz = (float(v) for v in spec.accelerometer_position_m)
+    if not spec.accelerometer_gravity and rx == ry == rz == 0.0:
+        return
+    alpha_scale = froude_factor(dof_kind("pitch", 2), length_scale=spec.length_scale)
+    alpha = {d: truth[d]["acceleration"] / alpha_scale for d in _ROTATIONS}
+    angle = {d: truth[d]["position"] for d in _ROTATIONS}
+    extra = {"surge": rz * alpha["pitch"] - ry * alpha["yaw"],
+             "sway": rx * alpha["yaw"] - rz * alpha["roll"],
+             "heave": ry * alpha["roll"] - rx * alpha["pitch"]}
+    if spec.accelerometer_gravity:
+        extra["surge"] = extra["surge"] - g * np.sin(angle["pitch"])
+        extra["sway"] = extra["sway"] + g * np.sin(angle["roll"])
+        extra["heave"] = extra["heave"] + g * np.cos(angle["roll"]) * np.cos(angle["pitch"])
+    for dof, value in extra.items():
+        signals[f"acc_{dof}"] = signals[f"acc_{dof}"] + value      # NaN stays NaN
 
 
 def true_hil_states(spec: HilCampaignSpec, run_id: str) -> dict:
@@ -199,7 +240,9 @@ def write_hil_campaign(folder, spec: HilCampaignSpec, *, file_format: str = "csv
         row = {"run_id": run.run_id, "kind": "hil", "file": f"data/{run.run_id}", "dof": run.decay_dof or "",
                "sea_state": "decay" if run.decay_dof else "irregular"}
         runs.append(SyntheticRun(row=row, signals=signals))
-    settings = {"title": "Virtual HIL lab: emulated runs", "scaling": {"length_scale": float(spec.length_scale)}}
+    settings = {"title": "Virtual HIL lab: emulated runs", "scaling": {"length_scale": float(spec.length_scale)},
+                "accelerometers": {"gravity": "included" if spec.accelerometer_gravity else "removed",
+                                   "position_m": [float(v) for v in spec.accelerometer_position_m]}}
     channels = dict(LAB_CHANNELS)
     if not all("wave_elevation" in run.prediction.signals for run in spec.runs):
         channels.pop("wave_elevation")
