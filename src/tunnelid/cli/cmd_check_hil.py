@@ -83,8 +83,9 @@ def handle(args) -> int:
     passed = int(table["passed"].sum())
     failures = result.consistency_failures()
     if not args.quiet:
-        print(f"{len(result.runs)} hil runs, {passed}/{len(table)} dofs passed (full scale, Froude "
-              f"lambda = {result.length_scale:g}) -> {args.output}")
+        similitude = result.scaling.describe() if result.scaling else f"Froude lambda = {result.length_scale:g}"
+        print(f"{len(result.runs)} hil runs, {passed}/{len(table)} dofs passed (full scale, {similitude}) "
+              f"-> {args.output}")
         checks = 2 * len(table)
         if failures:
             listed = ", ".join(f"{run} {check}" for run, check in failures)

@@ -20,7 +20,7 @@ from scipy import interpolate
 
 from tunnelid.errors import CampaignError, DataError, IdentificationError, OptionError
 from tunnelid.hil import metrics
-from tunnelid.hil.scaling import dof_kind, froude_factor, to_full_scale
+from tunnelid.hil.scaling import Scaling, dof_kind
 from tunnelid.hil.states import estimate_platform_states
 from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.prediction import Prediction, load_prediction
@@ -102,6 +102,7 @@ class HilCheckResult(QualityReport):
     provenance: Provenance
     length_scale: float
     campaign_title: str = ""
+    scaling: Scaling | None = None
 
     def to_frame(self) -> pd.DataFrame:
         """hil_metrics.csv (the contract's columns, then the extensions).
@@ -156,6 +157,44 @@ def length_scale_of(campaign: Campaign) -> float:
     return float(value)
 
 
+def scaling_of(campaign: Campaign) -> Scaling:
+    """``[scaling]``: ``length_scale`` (required), optionally ``time_scale`` (full-scale time / model
+    time) or ``frequency_scale`` (full-scale frequency / model frequency, 1 / time_scale), and
+    ``density_ratio`` (full-scale fluid density / model's). Froude when only the length is given.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign (its campaign.toml settings).
+
+    Returns
+    -------
+    Scaling
+        The similitude; a CampaignError names the key that is wrong.
+    """
+    length = length_scale_of(campaign)
+    table = campaign.settings["scaling"]
+    unknown = sorted(set(table) - {"length_scale", "time_scale", "frequency_scale", "density_ratio"})
+    if unknown:
+        raise CampaignError(f"[scaling] has unknown keys {', '.join(unknown)} (known: length_scale, time_scale, "
+                            "frequency_scale, density_ratio)", file="campaign.toml")
+    if "time_scale" in table and "frequency_scale" in table:
+        raise CampaignError("[scaling] gives both time_scale and frequency_scale: give one (frequency_scale = "
+                            "1 / time_scale)", file="campaign.toml")
+    values = {}
+    for key in ("time_scale", "frequency_scale", "density_ratio"):
+        if key in table:
+            value = table[key]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                    or value <= 0:
+                raise CampaignError(f"[scaling] {key} must be a positive number, got {value!r}", file="campaign.toml")
+            values[key] = float(value)
+    time_scale = values.get("time_scale")
+    if "frequency_scale" in values:
+        time_scale = 1.0 / values["frequency_scale"]
+    return Scaling(length_scale=length, time_scale=time_scale, density_ratio=values.get("density_ratio", 1.0))
+
+
 def accelerometers_of(campaign: Campaign) -> tuple:
     """``[accelerometers]``: (gravity included, sensor position [m] or None); required when the
     channel map has accelerometers (a CampaignError naming the key otherwise).
@@ -200,13 +239,13 @@ def _interpolate_prediction(prediction: Prediction, name: str, time_full: np.nda
     return spline(time_full)
 
 
-def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, options: HilOptions, scale: float):
+def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, options: HilOptions, scaling: Scaling):
     signals = list(options.dofs)
     optional = [f"{d}_cmd" for d in options.dofs] + [f"acc_{d}" for d in options.dofs] + ["wave_elevation"]
     loaded = load_run(campaign, info, signals=signals, optional=optional, allow_missing=True)
     data = loaded.data
     time_model = loaded.time
-    time_full = to_full_scale(time_model, "time", length_scale=scale) + options.time_offset
+    time_full = time_model * scaling.factor("time") + options.time_offset
     overlap = (time_full >= prediction.time[0]) & (time_full <= prediction.time[-1])
     if overlap.sum() < 16:
         raise DataError(f"the run spans {time_full[0]:.4g}-{time_full[-1]:.4g} s at full scale (time offset "
@@ -230,7 +269,7 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
 
     for dof in options.dofs:
         s = states[dof]
-        factors = [froude_factor(dof_kind(dof, k), length_scale=scale) for k in range(3)]
+        factors = [scaling.factor(dof_kind(dof, k)) for k in range(3)]
         position = s.position * factors[0]
         full_states[dof] = {"position": position, "velocity": s.velocity * factors[1],
                             "acceleration": s.acceleration * factors[2]}
@@ -254,7 +293,7 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
         prediction_span = _interpolate_prediction(prediction, dof, time_full[overlap])
         predicted[dof] = _interpolate_prediction(prediction, dof, time_full)
         agreement = metrics.agreement(measured_span, prediction_span)
-        fs_full = to_full_scale(fs_model, "frequency", length_scale=scale)
+        fs_full = fs_model * scaling.factor("frequency")
         duration_full = measured_span.size / fs_full
         if options.spectral_resolution_hz is not None and options.spectral_resolution_hz * duration_full < 1:
             raise OptionError(f"--resolution {options.spectral_resolution_hz:g} Hz is finer than the run's common "
@@ -338,7 +377,8 @@ def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=No
     """
     if not isinstance(campaign, Campaign):
         campaign = read_campaign(campaign)
-    scale = length_scale_of(campaign)
+    scaling = scaling_of(campaign)
+    scale = scaling.length_scale
     runs = campaign.runs_of_kind("hil")
     if not runs:
         raise CampaignError("the run log has no hil runs", file="runs.csv")
@@ -352,7 +392,7 @@ def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=No
         prediction.require(options.dofs)
     results, findings = [], []
     for info in (progress(runs) if progress is not None else runs):
-        result, run_findings, path = _check_run(campaign, info, prediction, options, scale)
+        result, run_findings, path = _check_run(campaign, info, prediction, options, scaling)
         results.append(result)
         findings.extend(run_findings)
         inputs.append(path)
@@ -366,8 +406,9 @@ def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=No
                  "prediction_map": options.prediction_map},
         inputs=describe_inputs(inputs, root=campaign.root) + tuple(prediction_inputs),
         extra={"campaign": {"title": campaign.title, "path": str(campaign.root)},
-               "scale": {"length_scale": scale, "reported_at": "full scale (Froude), except delay_model_s"},
+               "scale": {"length_scale": scale, "time_scale": scaling.tau, "density_ratio": scaling.density_ratio,
+                         "similitude": scaling.describe(), "reported_at": "full scale, except delay_model_s"},
                "prediction": {"source": prediction.source, "channels": prediction.channels}},
     )
     return HilCheckResult(runs=tuple(results), findings=tuple(findings), provenance=provenance,
-                          length_scale=scale, campaign_title=campaign.title)
+                          length_scale=scale, campaign_title=campaign.title, scaling=scaling)
