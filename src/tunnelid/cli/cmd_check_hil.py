@@ -17,7 +17,7 @@ HELP = "HIL runs against a numerical prediction (OpenFAST .out/.outb or CSV), wi
 
 FLAGS = {"dofs": "--dofs", "time_offset": "--time-offset", "prediction_map": "--prediction-map",
          "nrmse": "--max-nrmse", "correlation": "--min-correlation", "delay_s": "--max-delay",
-         "tracking": "--max-tracking"}
+         "tracking": "--max-tracking", "spectral_resolution_hz": "--resolution"}
 
 
 def _limit(text, name: str):
@@ -53,6 +53,8 @@ def register(parser) -> None:
                         help="largest actuator delay, model scale [s] (default %(default)s: unchecked)")
     parser.add_argument("--max-tracking", default=_text(option_default(T, "tracking")),
                         help="largest tracking RMS over the measured std (default %(default)s)")
+    parser.add_argument("--resolution", type=float, default=option_default(O, "spectral_resolution_hz"),
+                        help="spectral resolution at full scale [Hz] (default: 2 / record length)")
     add_output_arguments(parser)
     parser.set_defaults(handler=handle)
 
@@ -77,6 +79,7 @@ def handle(args) -> int:
                                delay_s=_limit(args.max_delay, "max-delay"),
                                tracking=_limit(args.max_tracking, "max-tracking"))
     options = build_options(hil.HilOptions, FLAGS, dofs=tuple(d.strip() for d in args.dofs.split(",") if d.strip()),
-                            time_offset=args.time_offset, tolerances=tolerances, prediction_map=args.prediction_map)
+                            time_offset=args.time_offset, tolerances=tolerances, prediction_map=args.prediction_map,
+                            spectral_resolution_hz=args.resolution)
     result = hil.run(args.campaign, args.prediction, options, progress=progress_for(args, "hil runs"))
     return finish(result, args, figures=lambda: figure_makers(result))

@@ -225,17 +225,6 @@ def _waveform_time(entry: dict, file: str) -> ChannelSpec:
     return ChannelSpec(name="time", columns=(), unit="s", waveform=waveform)
 
 
-def _read_toml(path: Path) -> dict:
-    if not path.is_file():
-        raise CampaignError("the campaign folder has no campaign.toml", file=str(path))
-    try:
-        with open(path, "rb") as handle:
-            return tomllib.load(handle)
-    except tomllib.TOMLDecodeError as error:
-        raise CampaignError(f"not valid TOML: {error}", file=str(path)) from None
-
-
-# ----------------------------------------------------------------------------- runs.csv
 def _optional_text(value: str) -> str | None:
     value = value.strip()
     return value or None

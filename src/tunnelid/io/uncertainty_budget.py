@@ -79,7 +79,7 @@ def read_uncertainty_budget(campaign) -> UncertaintyBudget | None:
     UncertaintyBudget or None
         The declared standard uncertainties.
     """
-    from tunnelid.io.campaign import _read_toml
+    from tunnelid.io.validate import read_toml
 
     path = Path(campaign) / "campaign.toml"
-    return budget_from_settings(_read_toml(path), file=path)
+    return budget_from_settings(read_toml(path, error_type=CampaignError), file=path)

@@ -22,7 +22,7 @@ from tunnelid.conventions import RIGID_BODY_DOFS, dof_kind
 from tunnelid.errors import CampaignError, DataError, IdentificationError, OptionError
 from tunnelid.hil import metrics
 from tunnelid.hil.metrics import HilTolerances  # re-exported: the pass/fail limits of HilOptions
-from tunnelid.hil.scaling import froude_factor, to_full_scale
+from tunnelid.hil.scaling import Scaling, dof_kind, froude_factor, to_full_scale
 from tunnelid.hil.states import estimate_platform_states
 from tunnelid.io.campaign import load_run, read_campaign
 from tunnelid.io.prediction import Prediction, load_prediction
@@ -41,7 +41,8 @@ METRIC_COLUMNS = ("run_id", "dof", "mean_measured", "mean_predicted", "std_measu
                   "tracking_rms", "passed")
 #: Extension columns of hil_metrics.csv (docs/hil.md).
 EXTRA_METRIC_COLUMNS = ("delay_se_model_s", "actuator_gain", "tracking_ratio", "decay_frequency_measured_hz",
-                        "decay_damping_measured", "decay_frequency_predicted_hz", "decay_damping_predicted")
+                        "decay_damping_measured", "decay_frequency_predicted_hz", "decay_damping_predicted",
+                        "spectral_resolution_hz", "peak_flag_measured", "peak_flag_predicted")
 STATE_COLUMNS = ("run_id", "time_s", "dof", "position", "velocity", "acceleration")
 
 
@@ -59,14 +60,20 @@ class HilOptions:
     tolerances : HilTolerances
     prediction_map : str or None
         ``signal=column:unit`` pairs for CSV (or renamed OpenFAST) predictions.
+    spectral_resolution_hz : float or None
+        Welch resolution at full scale (None: 2 / record length, :func:`tunnelid.hil.metrics.default_resolution`).
     """
 
     dofs: tuple = DOFS
     time_offset: float = 0.0
     tolerances: metrics.HilTolerances = field(default_factory=metrics.HilTolerances)
     prediction_map: str | None = None
+    spectral_resolution_hz: float | None = None
 
     def __post_init__(self):
+        r = self.spectral_resolution_hz
+        if r is not None and (isinstance(r, bool) or not isinstance(r, (int, float)) or not math.isfinite(r) or r <= 0):
+            raise OptionError(f"the spectral resolution must be a positive frequency in Hz, got {r!r}")
         bad = [d for d in self.dofs if d not in DOFS]
         if bad or not self.dofs:
             raise OptionError(f"dofs must be some of {', '.join(DOFS)}, got {', '.join(map(str, self.dofs))}")
@@ -99,6 +106,7 @@ class HilCheckResult(QualityReport, ResultContract):
     provenance: Provenance
     length_scale: float
     campaign_title: str = ""
+    scaling: Scaling | None = None
 
     def tables(self) -> dict:
         """The tables ``tunnelid check hil`` writes, by file stem.
@@ -119,7 +127,8 @@ class HilCheckResult(QualityReport, ResultContract):
             True when every row of hil_metrics passed (False when there is none).
         """
         table = self.to_frame()
-        return bool(len(table)) and bool(table["passed"].all())
+        # the estimator's own checks (NIS, innovation whiteness) count: a failed one is not a pass
+        return bool(len(table)) and bool(table["passed"].all()) and not self.consistency_failures()
 
     def summary(self) -> list:
         """The command line's summary.
@@ -130,8 +139,18 @@ class HilCheckResult(QualityReport, ResultContract):
             Runs and passed dofs.
         """
         table = self.to_frame()
-        return [f"{len(self.runs)} hil runs, {int(table['passed'].sum())}/{len(table)} dofs passed (full scale, "
-                f"Froude lambda = {self.length_scale:g})"]
+        similitude = self.scaling.describe() if self.scaling else f"Froude lambda = {self.length_scale:g}"
+        lines = [f"{len(self.runs)} hil runs, {int(table['passed'].sum())}/{len(table)} dofs passed (full scale, "
+                 f"{similitude})"]
+        failures = self.consistency_failures()
+        checks = 2 * len(table)
+        if failures:
+            listed = ", ".join(f"{run} {check}" for run, check in failures)
+            lines.append(f"state estimator: {len(failures)}/{checks} consistency checks FAILED ({listed}); "
+                         "see quality.csv")
+        else:
+            lines.append(f"state estimator: {checks}/{checks} consistency checks passed (NIS, innovation whiteness)")
+        return lines
 
     def to_frame(self) -> pd.DataFrame:
         """hil_metrics.csv (the contract's columns, then the extensions).
@@ -145,6 +164,18 @@ class HilCheckResult(QualityReport, ResultContract):
         frame = pd.DataFrame(rows, columns=list(METRIC_COLUMNS + EXTRA_METRIC_COLUMNS))
         return add_unit_columns(frame, {c: per_dof() for c in ("mean_measured", "mean_predicted", "std_measured",
                                                                 "std_predicted")})
+
+    def consistency_failures(self) -> tuple:
+        """The state estimator's failed self-checks: (run_id, check) of every NIS or whiteness finding
+        at warning level (mean NIS outside its 95 % region, Ljung-Box p < 0.01).
+
+        Returns
+        -------
+        tuple of (str, str)
+            (run_id, check), e.g. ("HIL01", "whiteness_surge").
+        """
+        return tuple((f.run_id, f.check) for f in self.findings
+                     if f.severity == "warning" and f.check.startswith(("nis_", "whiteness_")))
 
     def states_frame(self) -> pd.DataFrame:
         """hil_states.csv: smoothed full-scale states, one row per run, time and dof.
@@ -174,18 +205,95 @@ def length_scale_of(campaign: Campaign) -> float:
     return campaign.scaling.length_scale
 
 
+def scaling_of(campaign: Campaign) -> Scaling:
+    """``[scaling]``: ``length_scale`` (required), optionally ``time_scale`` (full-scale time / model
+    time) or ``frequency_scale`` (full-scale frequency / model frequency, 1 / time_scale), and
+    ``density_ratio`` (full-scale fluid density / model's). Froude when only the length is given.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign (its campaign.toml settings).
+
+    Returns
+    -------
+    Scaling
+        The similitude; a CampaignError names the key that is wrong.
+    """
+    length = length_scale_of(campaign)
+    table = campaign.settings["scaling"]
+    unknown = sorted(set(table) - {"length_scale", "time_scale", "frequency_scale", "density_ratio"})
+    if unknown:
+        raise CampaignError(f"[scaling] has unknown keys {', '.join(unknown)} (known: length_scale, time_scale, "
+                            "frequency_scale, density_ratio)", file=campaign.toml_file)
+    if "time_scale" in table and "frequency_scale" in table:
+        raise CampaignError("[scaling] gives both time_scale and frequency_scale: give one (frequency_scale = "
+                            "1 / time_scale)", file=campaign.toml_file)
+    values = {}
+    for key in ("time_scale", "frequency_scale", "density_ratio"):
+        if key in table:
+            value = table[key]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                    or value <= 0:
+                raise CampaignError(f"[scaling] {key} must be a positive number, got {value!r}", file=campaign.toml_file)
+            values[key] = float(value)
+    time_scale = values.get("time_scale")
+    if "frequency_scale" in values:
+        time_scale = 1.0 / values["frequency_scale"]
+    return Scaling(length_scale=length, time_scale=time_scale, density_ratio=values.get("density_ratio", 1.0))
+
+
+def accelerometers_of(campaign: Campaign) -> tuple:
+    """``[accelerometers]``: (gravity included, sensor position [m] or None); required when the
+    channel map has accelerometers (a CampaignError naming the key otherwise).
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign (its campaign.toml settings).
+
+    Returns
+    -------
+    tuple
+        (gravity: bool, position: tuple of 3 float or None).
+    """
+    table = campaign.settings.get("accelerometers")
+    if table is None:
+        raise CampaignError('the channel map has accelerometers (acc_*) but campaign.toml has no [accelerometers] '
+                            'table: say gravity = "included" (raw sensors on the tilting platform) or "removed"',
+                            file="campaign.toml")
+    if not isinstance(table, dict):
+        raise CampaignError("[accelerometers] must be a table", file="campaign.toml")
+    unknown = sorted(set(table) - {"gravity", "position_m"})
+    if unknown:
+        raise CampaignError(f"[accelerometers] has unknown keys {', '.join(unknown)} (known: gravity, position_m)",
+                            file="campaign.toml")
+    gravity = table.get("gravity")
+    if gravity not in ("included", "removed"):
+        raise CampaignError(f'[accelerometers] gravity must be "included" or "removed", got {gravity!r}',
+                            file="campaign.toml")
+    position = table.get("position_m")
+    if position is not None:
+        if not isinstance(position, list) or len(position) != 3 or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in position):
+            raise CampaignError(f"[accelerometers] position_m must be three numbers [x, y, z] in m, got {position!r}",
+                                file="campaign.toml")
+        position = tuple(float(v) for v in position)
+    return gravity == "included", position
+
+
 def _interpolate_prediction(prediction: Prediction, name: str, time_full: np.ndarray) -> np.ndarray:
     spline = interpolate.CubicSpline(prediction.time, prediction.signals[name], extrapolate=False)
     return spline(time_full)
 
 
-def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, options: HilOptions, scale: float):
+def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, options: HilOptions, scaling: Scaling):
     signals = list(options.dofs)
     optional = [f"{d}_cmd" for d in options.dofs] + [f"acc_{d}" for d in options.dofs] + ["wave_elevation"]
     loaded = load_run(campaign, info, signals=signals, optional=optional, allow_missing=True)
     data = loaded.data
     time_model = loaded.time
-    time_full = to_full_scale(time_model, "time", length_scale=scale) + options.time_offset
+    time_full = time_model * scaling.factor("time") + options.time_offset
     overlap = (time_full >= prediction.time[0]) & (time_full <= prediction.time[-1])
     if overlap.sum() < 16:
         raise DataError(f"the run spans {time_full[0]:.4g}-{time_full[-1]:.4g} s at full scale (time offset "
@@ -193,8 +301,10 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
                         f"{prediction.time[-1]:.4g} s: no common time span", file=str(loaded.path), run=info.run_id)
     encoders = {d: data[d].to_numpy() for d in options.dofs}
     accelerometers = {d: data[f"acc_{d}"].to_numpy() for d in options.dofs if f"acc_{d}" in data.columns}
+    gravity, position = accelerometers_of(campaign) if accelerometers else (False, None)
     try:
-        states = estimate_platform_states(time=time_model, encoders=encoders, accelerometers=accelerometers)
+        states = estimate_platform_states(time=time_model, encoders=encoders, accelerometers=accelerometers,
+                                          gravity=gravity, accelerometer_position=position)
     except DataError as error:
         raise DataError(str(error), file=str(loaded.path), run=info.run_id) from None
     fs_model = loaded.sample_rate_hz
@@ -207,7 +317,7 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
 
     for dof in options.dofs:
         s = states[dof]
-        factors = [froude_factor(dof_kind(dof, k), length_scale=scale) for k in range(3)]
+        factors = [scaling.factor(dof_kind(dof, k)) for k in range(3)]
         position = s.position * factors[0]
         full_states[dof] = {"position": position, "velocity": s.velocity * factors[1],
                             "acceleration": s.acceleration * factors[2]}
@@ -231,8 +341,23 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
         prediction_span = _interpolate_prediction(prediction, dof, time_full[overlap])
         predicted[dof] = _interpolate_prediction(prediction, dof, time_full)
         agreement = metrics.agreement(measured_span, prediction_span)
-        fs_full = to_full_scale(fs_model, "frequency", length_scale=scale)
-        spectra = metrics.spectra(measured_span, prediction_span, sample_rate=fs_full)
+        fs_full = fs_model * scaling.factor("frequency")
+        duration_full = measured_span.size / fs_full
+        if options.spectral_resolution_hz is not None and options.spectral_resolution_hz * duration_full < 1:
+            raise OptionError(f"--resolution {options.spectral_resolution_hz:g} Hz is finer than the run's common "
+                              f"span allows (1 / {duration_full:.4g} s = {1 / duration_full:.4g} Hz, full scale)")
+        spectra = metrics.spectra(measured_span, prediction_span, sample_rate=fs_full,
+                                  resolution_hz=options.spectral_resolution_hz)
+        peak_measured = metrics.spectral_peak(spectra.frequency, spectra.psd_measured,
+                                              resolution_hz=spectra.resolution_hz)
+        peak_predicted = metrics.spectral_peak(spectra.frequency, spectra.psd_predicted,
+                                               resolution_hz=spectra.resolution_hz)
+        for label, peak in (("measured", peak_measured), ("predicted", peak_predicted)):
+            if peak.flag:
+                finding(f"spectral_peak_{label}_{dof}", peak.frequency_hz, spectra.resolution_hz,
+                        f"the {label} spectrum peaks in its {peak.flag.replace('_', ' ')} (resolution "
+                        f"{spectra.resolution_hz:.3g} Hz, full scale): the true peak is not resolved by this record",
+                        True)
         spectra_by_dof[dof] = spectra
         tracking_ratio = tracking / agreement.std_measured if agreement.std_measured > 0 else math.nan
         has_command = dof in commanded
@@ -255,10 +380,12 @@ def _check_run(campaign: Campaign, info: RunInfo, prediction: Prediction, option
             "run_id": info.run_id, "dof": dof, "mean_measured": agreement.mean_measured,
             "mean_predicted": agreement.mean_predicted, "std_measured": agreement.std_measured,
             "std_predicted": agreement.std_predicted, "nrmse": agreement.nrmse, "correlation": agreement.correlation,
-            "peak_frequency_measured_hz": metrics.peak_frequency(spectra.frequency, spectra.psd_measured),
-            "peak_frequency_predicted_hz": metrics.peak_frequency(spectra.frequency, spectra.psd_predicted),
+            "peak_frequency_measured_hz": peak_measured.frequency_hz,
+            "peak_frequency_predicted_hz": peak_predicted.frequency_hz,
             "delay_model_s": delay, "tracking_rms": tracking, "passed": passed,
             "delay_se_model_s": delay_se, "actuator_gain": gain, "tracking_ratio": tracking_ratio, **decay,
+            "spectral_resolution_hz": spectra.resolution_hz, "peak_flag_measured": peak_measured.flag,
+            "peak_flag_predicted": peak_predicted.flag,
         })
         low, high = s.nis_bounds
         finding(f"nis_{dof}", s.mean_nis, high, f"mean NIS (95 % region {low:.3g}-{high:.3g})",
@@ -301,7 +428,8 @@ def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=No
     options = merge_options(options, overrides)
     if not isinstance(campaign, Campaign):
         campaign = read_campaign(campaign)
-    scale = length_scale_of(campaign)
+    scaling = scaling_of(campaign)
+    scale = scaling.length_scale
     runs = campaign.runs_of_kind("hil")
     if not runs:
         raise CampaignError("the run log has no hil runs", file=campaign.runs_file)
@@ -315,7 +443,7 @@ def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=No
         prediction.require(options.dofs)
     results, findings = [], []
     for info in (progress(runs) if progress is not None else runs):
-        result, run_findings, path = _check_run(campaign, info, prediction, options, scale)
+        result, run_findings, path = _check_run(campaign, info, prediction, options, scaling)
         results.append(result)
         findings.extend(run_findings)
         inputs.append(path)
@@ -324,12 +452,14 @@ def run(campaign, prediction, options: HilOptions = HilOptions(), *, progress=No
                "masks, accelerometer bias state, ML jerk density), least-squares sub-sample actuator delay, "
                "Froude scaling to full scale, NRMSE/correlation/Welch spectra against the prediction",
         options={"dofs": list(options.dofs), "time_offset": options.time_offset,
+                 "spectral_resolution_hz": options.spectral_resolution_hz,
                  "tolerances": {k: getattr(options.tolerances, k) for k in options.tolerances.__dataclass_fields__},
                  "prediction_map": options.prediction_map},
         inputs=describe_inputs(inputs, root=campaign.root) + tuple(prediction_inputs),
         extra={"campaign": {"title": campaign.title, "path": str(campaign.root)},
-               "scale": {"length_scale": scale, "reported_at": "full scale (Froude), except delay_model_s"},
+               "scale": {"length_scale": scale, "time_scale": scaling.tau, "density_ratio": scaling.density_ratio,
+                         "similitude": scaling.describe(), "reported_at": "full scale, except delay_model_s"},
                "prediction": {"source": prediction.source, "channels": prediction.channels}},
     )
     return HilCheckResult(runs=tuple(results), findings=tuple(findings), provenance=provenance,
-                          length_scale=scale, campaign_title=campaign.title)
+                          length_scale=scale, campaign_title=campaign.title, scaling=scaling)
