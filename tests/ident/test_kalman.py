@@ -226,7 +226,9 @@ def test_segmented_engine_equals_the_time_varying_filter_with_dropouts(case):
                                 bias_density=1e-4)
     else:
         model = _ca_model(q=20.0)
-    _, z = _simulate(model, 2500, rng)
+    # a channel at half the rate never lets the windows re-converge: the segmented engine is then a
+    # chain of one-step windows (exact but slow), so that case is checked on a shorter record
+    _, z = _simulate(model, 400 if case == "multirate_with_prior" else 2500, rng)
     x0, P0 = np.zeros(model.n_states), None
     if case == "bursts":
         z = _burst_dropouts(z, rng, 0.03)
@@ -236,7 +238,7 @@ def test_segmented_engine_equals_the_time_varying_filter_with_dropouts(case):
         z[0, 1] = np.nan
     else:
         z[1::2, 1] = np.nan
-        z[900:960, 0] = np.nan
+        z[200:260, 0] = np.nan
         P0 = np.diag([1e-2, 1e-1, 1.0, 1e-2][:model.n_states])
     joseph = kalman_smooth(model, z, initial_state=x0, initial_covariance=P0, engine="joseph")
     segmented = kalman_smooth(model, z, initial_state=x0, initial_covariance=P0, engine="segmented")
@@ -251,8 +253,9 @@ def test_segmented_engine_equals_the_time_varying_filter_with_dropouts(case):
     np.testing.assert_array_equal(np.isnan(segmented.innovations), np.isnan(joseph.innovations))
     np.testing.assert_allclose(segmented.nis, joseph.nis, rtol=1e-6, atol=1e-9)
     assert segmented.log_likelihood == pytest.approx(joseph.log_likelihood, rel=1e-10)
-    # auto picks the segmented engine when samples are missing
-    assert kalman_filter(model, z, initial_state=x0, initial_covariance=P0).engine == "segmented"
+    # auto picks the segmented engine for dropouts, the plain recursion when half the samples miss
+    expected = "joseph" if case == "multirate_with_prior" else "segmented"
+    assert kalman_filter(model, z, initial_state=x0, initial_covariance=P0).engine == expected
 
 
 def test_indexed_covariance_behaves_like_the_full_array():

@@ -36,7 +36,9 @@ Engines (:func:`kalman_smooth`, :func:`kalman_filter`):
     matrices). A record whose gaps leave no time to re-converge (a channel at half the rate)
     becomes a chain of one-step windows: exact, but as slow as ``"joseph"``.
 ``"auto"``
-    ``"steady"`` when no sample is missing, ``"segmented"`` otherwise.
+    ``"steady"`` when no sample is missing; ``"segmented"`` when samples are missing at fewer than
+    ``DENSE_MISSING`` = 5 % of the steps (dropouts); ``"joseph"`` when more are (a channel at another
+    rate, dense dropouts: the windows would never re-converge).
 
 References
 ----------
@@ -72,6 +74,10 @@ __all__ = [
 ]
 
 ENGINES = ("auto", "steady", "joseph", "segmented")
+
+#: Share of steps with a missing channel above which ``engine="auto"`` takes the plain Joseph
+#: recursion instead of the segmented engine (whose windows would then never re-converge). [-]
+DENSE_MISSING = 0.05
 
 
 @dataclass(frozen=True)
@@ -948,7 +954,15 @@ def _prepare(model, measurements, initial_state, initial_covariance, engine):
         if P0.shape[-2:] != (n, n):
             raise OptionError(f"initial_covariance must be ({n}, {n}), got {P0.shape}")
     if engine == "auto":
-        engine = "segmented" if np.isnan(z).any() else "steady"
+        missing = np.isnan(z).any(axis=-1)               # steps with any channel missing, per system
+        if not missing.any():
+            engine = "steady"
+        elif missing.mean() > DENSE_MISSING:
+            # windows that never re-converge (a channel at another rate, dense dropouts): the
+            # segmented engine would be a chain of one-step windows, slower than the plain recursion
+            engine = "joseph"
+        else:
+            engine = "segmented"
     if engine == "steady" and np.isnan(z).any():
         raise OptionError("the steady engine needs every channel at every step; the measurements have NaN "
                           "(dropouts or another rate): use engine='joseph' or 'auto'")
