@@ -61,6 +61,13 @@ _CHECK_MEANINGS = {
     "accelerometer_noise": "Accelerometer noise estimated by the filter.",
     "accelerometer_bias": "Accelerometer bias estimated by the filter.",
     "prediction_coverage": "Share of the run inside the time span of the numerical prediction.",
+    "channel_lag": "Phase of the wind-off (tare) transfer, which is purely inertial and should be zero: a "
+                   "phase there is a lag of the load channels behind the motion channel (conditioning, "
+                   "anti-alias filters). It biases the derivatives' phases unless the delay is declared.",
+    "wind_speed_mismatch": "Relative difference between the run log's wind speed and the measured one.",
+    "pitch_angle": "What the pitch channel was found to record: the total angle or the motion about the "
+                   "declared mean angle (resolved from the channel's mean).",
+    "frequency_locked": "Whether the response frequency is within a few per cent of the natural frequency.",
 }
 
 _STYLE = """

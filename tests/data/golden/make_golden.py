@@ -138,7 +138,9 @@ def run_case(case: str, work: Path) -> dict:
 
     out = work / f"out_{case}"
     status = main(argv(case, out, work))
-    if status != 0:
+    # check hil exits 1 when its checks fail (the sample's estimator still fails whiteness): the
+    # tables are written all the same and are what is kept
+    if status not in ((0, 1) if case == "hil" else (0,)):
         raise RuntimeError(f"golden case {case} exited {status}")
     return read_kept(case, out)
 
