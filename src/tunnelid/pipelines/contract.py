@@ -25,6 +25,8 @@ flag in any :class:`~tunnelid.errors.OptionError` (``--settle-tolerance``, not
 
 from __future__ import annotations
 
+import abc
+
 import dataclasses
 import re
 from typing import Mapping, Protocol, runtime_checkable
@@ -108,14 +110,15 @@ class PipelineResult(Protocol):
         """
 
 
-class ResultContract:
+class ResultContract(abc.ABC):
     """Mixin of pipeline results: the defaults of :class:`PipelineResult`.
 
-    A result class defines ``tables()`` (and ``to_frame()`` if its main table is not the first of
+    A result class must define ``tables()`` (abstract: a class without it cannot be instantiated) (and ``to_frame()`` if its main table is not the first of
     ``tables()``) and, where it has them, ``documents()``, ``texts()``, ``summary()`` and
     ``passed()``.
     """
 
+    @abc.abstractmethod
     def tables(self) -> dict[str, pd.DataFrame]:
         """The tables the command writes, by file stem.
 
@@ -124,7 +127,6 @@ class ResultContract:
         dict of str to DataFrame
             File stem -> table, in writing order.
         """
-        raise NotImplementedError(f"{type(self).__name__} does not define tables()")
 
     def to_frame(self) -> pd.DataFrame:
         """The main table of the result.
